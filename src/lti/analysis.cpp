@@ -16,8 +16,10 @@ using Complex = std::complex<double>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Relative size below which a singular value or a Krylov residual counts as
-// zero: a few hundred rounding errors of the matrices involved.
-constexpr double kRankTolerance = 1e-12;
+// zero: sqrt(eps), as MATLAB's minreal. Deciding that a subspace is invariant
+// is ill-conditioned: on the R-50 model rounding leaves Krylov residuals of
+// 1e-11..1e-9 |A| where the structure says zero, and genuine ones are >= 5e-5 |A|.
+constexpr double kRankTolerance = 1.4901161193847656e-08;
 
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a) {
   if (a.rows() == 0) return Eigen::VectorXcd(0);

@@ -201,6 +201,49 @@ TEST(DcGain, UnboundedOnlyWhereAnIntegratorReachesTheChannel) {
   expect_integrator_dc_gain(dc_gain(discretize(rotated, 0.02)));
 }
 
+// Like the R-50 hover model: a non-normal "lateral" block (|A| >> |poles|)
+// drives, but is not driven by, a "yaw" block that ends in a heading
+// integrator. Rounding in the Krylov bases leaves residuals far above eps
+// where the structure says zero; the heading must not leak into the
+// lateral channels.
+TEST(DcGain, NonNormalPlantWithAHeadingIntegrator) {
+  const int nl = 9, ny = 3;
+  const int n = nl + ny + 1;
+  std::mt19937 rng(50);
+  const StateSpace lateral = random_stable_system(nl, 2, 1, 7, 0.3, 20.0);
+  // Diagonal similarity: same poles, much larger entries.
+  Eigen::VectorXd scale(nl);
+  for (int i = 0; i < nl; ++i) scale(i) = std::pow(3.0, i - nl / 2);
+  const MatrixXd l = scale.asDiagonal() * lateral.a() * scale.cwiseInverse().asDiagonal();
+  MatrixXd a = MatrixXd::Zero(n, n);
+  a.topLeftCorner(nl, nl) = l;
+  a.block(nl, 0, ny, nl) = testing::random_matrix(ny, nl, rng) * 5.0;  // lateral -> yaw
+  a.block(nl, nl, ny, ny) = random_stable_system(ny, 1, 1, 8, 2.0, 10.0).a();
+  a(n - 1, nl) = 1.0;  // psi' = r (the first yaw state)
+  MatrixXd b = MatrixXd::Zero(n, 3);
+  b.topLeftCorner(nl, 2) = scale.asDiagonal() * lateral.b();
+  b.block(nl, 2, ny, 1) = testing::random_matrix(ny, 1, rng);
+  MatrixXd c = MatrixXd::Zero(3, n);
+  c(0, 0) = 1.0;       // a lateral state
+  c(1, n - 1) = 1.0;   // psi
+  c(2, nl) = 1.0;      // yaw rate
+  const StateSpace sys(a, b, c, MatrixXd::Zero(3, 3));
+  ASSERT_GT(a.norm(), 30.0 * spectral_radius(sys));  // strongly non-normal
+  // Reference: psi feeds nothing, so without it the other outputs are the
+  // same and A is invertible (a direct solve, not the per-channel path).
+  const StateSpace without_psi(a.topLeftCorner(n - 1, n - 1), b.topRows(n - 1),
+                               c.topLeftCorner(3, n - 1), MatrixXd::Zero(3, 3));
+  const MatrixXd expected = dc_gain(without_psi);
+  for (const StateSpace& s : {sys, discretize(sys, 0.01)}) {
+    const MatrixXd g = dc_gain(s);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(g(0, j), expected(0, j), 1e-8 * (1 + std::abs(expected(0, j)))) << j;
+      EXPECT_NEAR(g(2, j), expected(2, j), 1e-8 * (1 + std::abs(expected(2, j)))) << j;
+      EXPECT_EQ(g(1, j), kInf) << j;  // every input reaches the heading
+    }
+  }
+}
+
 TEST(DcGain, DoubleIntegratorAndStaticGain) {
   MatrixXd a(2, 2);
   a << 0, 1, 0, 0;

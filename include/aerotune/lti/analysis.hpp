@@ -38,7 +38,9 @@ bool is_stable(const StateSpace& sys, double min_decay = 0.0);
 // unbounded (a pole at s = 0 or z = 1 that reaches that channel) are +inf.
 // "Reaches" is decided on the channel's minimal realisation (controllable
 // then observable Krylov subspaces), with a pole counted at s = 0 / z = 1 when
-// the smallest singular value of A (or I - A) is below 1e-12 of its scale.
+// the smallest singular value of A (or I - A) is below sqrt(eps) of its
+// scale (as MATLAB's minreal; a pole that close to the origin is an
+// integrator to working precision).
 Eigen::MatrixXd dc_gain(const StateSpace& sys);
 
 }  // namespace aerotune

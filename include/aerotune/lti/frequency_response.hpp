@@ -47,7 +47,10 @@ class FrequencyResponseEvaluator {
   Eigen::MatrixXcd c_q_;    // C Q
   Eigen::MatrixXd d_;
   double ts_ = 0.0;
-  mutable Eigen::MatrixXcd work_m_;  // per-call scratch (not thread-safe: one evaluator per thread)
+  // Per-call scratch, sized once in the constructor (not thread-safe: one
+  // evaluator per thread). work_m_ holds (sI - H) transposed and its LU
+  // factors; work_x_ the right-hand sides Q^T B, then the solution.
+  mutable Eigen::MatrixXcd work_m_;
   mutable Eigen::MatrixXcd work_x_;
 };
 
