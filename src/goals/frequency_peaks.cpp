@@ -42,6 +42,11 @@ bool end_cell_may_peak(const std::vector<double>& ws, const std::vector<double>&
   return (vertex - x0) * (vertex - x1) < 0.0;
 }
 
+Eigen::VectorXcd& scratch_grid() {
+  thread_local Eigen::VectorXcd v;  // reused across calls: no allocation once sized
+  return v;
+}
+
 }  // namespace
 
 void set_inactive(GoalPiece& piece, int n) {
@@ -73,10 +78,16 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     if (measure.profile == nullptr) return measure.scale;
     return std::pow(10.0, -measure.profile->segment_gain_db(s, w * to_hz) / 20.0);
   };
+  // |x| as sqrt(norm): hypot's overflow care is not needed for a closed-loop
+  // response and costs several times more.
+  const auto mag = [](std::complex<double> x) { return std::sqrt(std::norm(x)); };
   const auto value_at = [&](int s, double w) {
-    return std::abs(context.value_at(measure.channel, model, w) - measure.offset) *
-           inverse_bound(s, w);
+    return mag(context.value_at(measure.channel, model, w) - measure.offset) * inverse_bound(s, w);
   };
+  const std::vector<double>* grid_bound =
+      measure.profile ? &context.inverse_bound_on_grid(*measure.profile) : nullptr;
+  Eigen::VectorXcd& grid_h = scratch_grid();
+  context.grid_values(measure.channel, model, grid_h);
 
   // Each bound segment's sub-grid: the grid points inside it and its
   // breakpoints where they fall inside the grid's range.
@@ -99,8 +110,8 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     for (auto it = first; it != grid.end() && *it < hi; ++it) {
       const int g = static_cast<int>(it - grid.begin());
       ws.push_back(*it);
-      vs.push_back(std::abs(context.grid_value(measure.channel, model, g) - measure.offset) *
-                   inverse_bound(s, *it));
+      vs.push_back(mag(grid_h(g) - measure.offset) *
+                   (grid_bound ? (*grid_bound)[g] : measure.scale));
     }
     if (hi > grid.front() && hi < grid.back()) {
       ws.push_back(hi);

@@ -181,18 +181,56 @@ void GoalContext::ensure_frequency_union() {
   frequency_union_changed_ = false;
 }
 
+void GoalContext::ensure_grid() {
+  ensure_frequency_union();
+  if (grid_version_ == version_) return;
+  grid_values_.resize(grid_.size());
+  for (std::size_t i = 0; i < grid_.size(); ++i) {
+    grid_evaluator_->evaluate(static_cast<int>(i), grid_values_[i]);
+  }
+  grid_version_ = version_;
+  ++stats_.grid_sweeps;
+}
+
 std::complex<double> GoalContext::grid_value(int channel, int model, int k) {
   const Channel& c = *channels_.at(channel);
-  ensure_frequency_union();
-  if (grid_version_ != version_) {
-    grid_values_.resize(grid_.size());
-    for (std::size_t i = 0; i < grid_.size(); ++i) {
-      grid_evaluator_->evaluate(static_cast<int>(i), grid_values_[i]);
-    }
-    grid_version_ = version_;
-    ++stats_.grid_sweeps;
-  }
+  ensure_grid();
   return grid_values_.at(k).at(model)(c.output, c.input);
+}
+
+void GoalContext::grid_values(int channel, int model, Eigen::VectorXcd& out) {
+  const Channel& c = *channels_.at(channel);
+  ensure_grid();
+  if (model < 0 || model >= architecture_.num_models()) {
+    throw InputError(fmt::format("goal context: model index {} out of range", model));
+  }
+  const int n = static_cast<int>(grid_.size());
+  out.resize(n);
+  for (int k = 0; k < n; ++k) out(k) = grid_values_[k][model](c.output, c.input);
+}
+
+const std::vector<double>& GoalContext::inverse_bound_on_grid(const BoundProfile& profile) {
+  const auto same = [&](const GridBound& g) {
+    if (g.points.size() != profile.points().size()) return false;
+    for (std::size_t i = 0; i < g.points.size(); ++i) {
+      if (g.points[i].frequency_hz != profile.points()[i].frequency_hz ||
+          g.points[i].gain_db != profile.points()[i].gain_db) {
+        return false;
+      }
+    }
+    return true;
+  };
+  for (const GridBound& g : grid_bounds_) {
+    if (same(g)) return g.inverse;
+  }
+  GridBound g;
+  g.points = profile.points();
+  for (double w : grid_) {
+    const double f = w / (2.0 * M_PI);
+    g.inverse.push_back(std::pow(10.0, -profile.segment_gain_db(profile.segment_of(f), f) / 20.0));
+  }
+  grid_bounds_.push_back(std::move(g));
+  return grid_bounds_.back().inverse;
 }
 
 namespace {

@@ -35,6 +35,7 @@
 
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
+#include "aerotune/goals/bound_profile.hpp"
 #include "aerotune/lti/peak_search.hpp"
 #include "aerotune/lti/state_space.hpp"
 
@@ -151,6 +152,12 @@ class GoalContext {
   // union of the channels' inputs and outputs: the controller blocks are
   // evaluated once per grid point for all channels and models).
   std::complex<double> grid_value(int channel, int model, int k);
+  // The same for every grid point at once: out(k) = grid_value(channel, model, k).
+  void grid_values(int channel, int model, Eigen::VectorXcd& out);
+  // 1 / B(w_k) (linear) at every grid point, B the profile's formula of the
+  // segment the point lies in (a point on a breakpoint: the segment below).
+  // Cached per distinct profile for the life of the context.
+  const std::vector<double>& inverse_bound_on_grid(const BoundProfile& profile);
   // At any frequency w (rad/s, in (0, Nyquist]; a grid frequency reads the
   // grid). Off the grid it evaluates only this channel of this model (a
   // single-channel evaluator on a one-plant copy of the architecture), and
@@ -206,6 +213,7 @@ class GoalContext {
 
   void ensure_union();
   void ensure_frequency_union();
+  void ensure_grid();
   void sync_model_architectures();
   ModelCache& model_cache(int model);
 
@@ -225,6 +233,11 @@ class GoalContext {
   long long grid_version_ = -1;
   std::vector<std::vector<Eigen::MatrixXcd>> grid_values_;  // [k][model]
   std::vector<Architecture> model_architectures_;
+  struct GridBound {
+    std::vector<BoundPoint> points;
+    std::vector<double> inverse;
+  };
+  std::vector<GridBound> grid_bounds_;
 
   struct TimeRequest {
     std::vector<int> inputs, outputs;  // union indices
