@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "aerotune/error.hpp"
@@ -71,6 +73,12 @@ void run_export(const ExportArgs& a) {
   provenance.spec_path = spec.path;
   provenance.spec_hash = spec.hash;
   provenance.gains_path = a.gains;
+  for (const SpecModel& m : spec.models) {
+    std::ifstream in(m.path, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    provenance.model_hashes.push_back(in ? content_hash(bytes.str()) : std::string());
+  }
 
   CExportOptions options;
   options.prefix = a.prefix;

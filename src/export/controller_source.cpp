@@ -96,15 +96,25 @@ std::string controller_header(const ExportModel& model, const ExportProvenance& 
   os << "#define " << M << "NAME(id) " << n << "##id\n\n";
   os << "typedef " << c_type_name(model.options.precision) << " " << real << ";\n\n";
 
-  const auto defines = [&](const std::vector<std::string>& names, const std::vector<int>& signals) {
+  // `units[i]`: the plant channel's unit ("" when unknown), so firmware
+  // converts its own sensor units (m/s vs ft/s) to the models'.
+  const auto defines = [&](const std::vector<std::string>& names, const std::vector<int>& signals,
+                           const std::vector<std::string>& units) {
     std::size_t width = 0;
     for (const auto& s : names) width = std::max(width, s.size());
     for (std::size_t i = 0; i < names.size(); ++i) {
       os << "#define " << names[i] << std::string(width - names[i].size() + 1, ' ') << i;
-      if (!signals.empty()) os << "  /* " << comment_text(arch.signal_name(signals[i])) << " */";
-      os << "\n";
+      std::string comment = arch.signal_name(signals[i]);
+      if (i < units.size() && !units[i].empty()) comment += " [" + units[i] + "]";
+      os << "  /* " << comment_text(comment) << " */\n";
     }
   };
+  std::vector<std::string> measurement_units, actuator_units;
+  if (arch.num_models() > 0) {
+    const StateSpace& plant = arch.plant(0).realization();
+    for (int ch : arch.plant_output_channels(0)) measurement_units.push_back(plant.outputs()[ch].unit);
+    for (int ch : arch.plant_input_channels(0)) actuator_units.push_back(plant.inputs()[ch].unit);
+  }
   os << "#define " << M << "NUM_COMMANDS " << ctrl.num_exogenous()
      << "      /* commands[]: the exogenous inputs */\n";
   os << "#define " << M << "NUM_MEASUREMENTS " << ctrl.num_measurements()
@@ -114,11 +124,11 @@ std::string controller_header(const ExportModel& model, const ExportProvenance& 
   os << "#define " << M << "NUM_STATES " << model.num_states << "\n";
   os << "#define " << M << "NUM_SIGNALS " << arch.num_signals() << "\n\n";
   os << "/* Index of each entry of commands[]. */\n";
-  defines(model.command_macros, ctrl.exogenous_signals());
-  os << "\n/* Index of each entry of measurements[]. */\n";
-  defines(model.measurement_macros, ctrl.measurement_signals());
+  defines(model.command_macros, ctrl.exogenous_signals(), {});
+  os << "\n/* Index of each entry of measurements[], in the models' units. */\n";
+  defines(model.measurement_macros, ctrl.measurement_signals(), measurement_units);
   os << "\n/* Index of each entry of actuators[] (plant-input units, within the actuator limits). */\n";
-  defines(model.actuator_macros, ctrl.actuator_signals());
+  defines(model.actuator_macros, ctrl.actuator_signals(), actuator_units);
   os << "\n/* First entry of each block's states in state->x (e.g. to start a command filter\n"
         " * at the current attitude). */\n";
   {

@@ -52,10 +52,12 @@ namespace {
 void check_prefix(const std::string& prefix) {
   bool ok = !prefix.empty() && (std::isalpha(static_cast<unsigned char>(prefix[0])) != 0);
   for (char c : prefix) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  // "__" anywhere is reserved in C++, and the prefix is followed by '_'.
+  ok = ok && prefix.back() != '_' && prefix.find("__") == std::string::npos;
   if (!ok) {
     throw InputError(fmt::format(
-        "--prefix '{}': must be a C identifier starting with a letter (letters, digits, '_'), "
-        "e.g. 'aerotune' or 'r50_inner'",
+        "--prefix '{}': must be a C identifier starting with a letter (letters, digits, single "
+        "'_' inside), e.g. 'aerotune' or 'r50_inner'",
         prefix));
   }
 }
@@ -79,6 +81,12 @@ ExportModel::ExportModel(const Architecture& architecture, const CExportOptions&
   check_header_file(options.header_file);
   macro_prefix = to_upper(options.prefix) + "_";
   name_prefix = to_lower(options.prefix) + "_";
+  if (options.header_file == controller_header_file() || options.header_file == controller_source_file()) {
+    throw InputError(fmt::format(
+        "header file name '{}' is also the name of the generated controller source; the #include "
+        "would be ambiguous: name the gains header e.g. '{}gains.h'",
+        options.header_file, name_prefix));
+  }
 
   // Fixed names of the generated files.
   for (const char* fixed :

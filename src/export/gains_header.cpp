@@ -131,7 +131,10 @@ std::string gains_header(const ExportModel& model, const ExportProvenance& p,
   if (!g.created_utc.empty()) tuned.push_back("on " + g.created_utc);
   os << " * Tuned with:  " << comment_text(join(tuned)) << "\n";
   std::vector<std::string> models;
-  for (int m = 0; m < arch.num_models(); ++m) models.push_back(arch.model_name(m));
+  for (int m = 0; m < arch.num_models(); ++m) {
+    const bool hashed = static_cast<std::size_t>(m) < p.model_hashes.size() && !p.model_hashes[m].empty();
+    models.push_back(arch.model_name(m) + (hashed ? " (" + p.model_hashes[m] + ")" : ""));
+  }
   os << " * Models:      " << comment_text(join(models)) << "\n";
   if (g.soft || g.hard || g.feasible) {
     std::vector<std::string> result;

@@ -227,6 +227,7 @@ ExportProvenance sample_provenance() {
   p.spec_path = "specs/r50-inner-loop.yaml";
   p.spec_hash = "fnv1a64:0123456789abcdef";
   p.gains_path = "out/gains.yaml";
+  p.model_hashes = {"fnv1a64:1111111111111111"};  // the first model only
   p.gains.spec_path = "specs/r50-inner-loop.yaml";
   p.gains.spec_hash = "fnv1a64:0123456789abcdef";
   p.gains.engine_version = "0.1.0";
@@ -330,7 +331,8 @@ TEST(GainsHeaderText, BannerCarriesTheProvenance) {
         " * Spec:        specs/r50-inner-loop.yaml (fnv1a64:0123456789abcdef)",
         " * Gains file:  out/gains.yaml",
         "engine 0.1.0, backend ipopt, seed 1234, on 2026-02-01T00:00:00Z",
-        " * Models:      r50-hover, r50-hover-soft-rotor, r50-hover-stiff-rotor",
+        " * Models:      r50-hover (fnv1a64:1111111111111111), r50-hover-soft-rotor, "
+        "r50-hover-stiff-rotor",
         " * Result:      feasible, hard 0.9991, soft 0.396",
         " *   hard disk_margin [disk_margin] on r50-hover-soft-rotor: 0.9991 (met)",
         " *   soft tracking(roll) [step_tracking] on r50-hover: 0.396",
@@ -377,6 +379,10 @@ TEST(GainsHeaderText, PrefixNamesEverything) {
             std::string::npos);
   EXPECT_NE(out.controller_header.find("#define R50_INNER_NAME(id) r50_inner_##id"), std::string::npos);
   EXPECT_NE(out.controller_source.find("#include \"r50_gains.h\""), std::string::npos);
+  // Measurements carry the models' units (the climb rate is in ft/s).
+  EXPECT_NE(out.controller_header.find("#define R50_INNER_MEASUREMENT_HDOT  6  /* hdot [ft/s] */"),
+            std::string::npos)
+      << out.controller_header;
 }
 
 // ---------------------------------------------------------------------------
@@ -393,7 +399,7 @@ std::string export_error(const Architecture& arch, const CExportOptions& options
 
 TEST(CExportErrors, PrefixAndHeaderNameMustBeUsableInC) {
   const Architecture arch = export_test::tuned_reference_architecture();
-  for (const char* bad : {"", "1abc", "my-ctrl", "_x", "a b"}) {
+  for (const char* bad : {"", "1abc", "my-ctrl", "_x", "a b", "r50_", "r50__x"}) {
     CExportOptions options;
     options.prefix = bad;
     EXPECT_NE(export_error(arch, options).find("--prefix '" + std::string(bad) + "': must be a C identifier"),
@@ -403,6 +409,10 @@ TEST(CExportErrors, PrefixAndHeaderNameMustBeUsableInC) {
   CExportOptions options;
   options.header_file = "out/gains.h";
   EXPECT_NE(export_error(arch, options).find("must be a plain file name"), std::string::npos);
+  options.header_file = "aerotune_controller.h";  // would shadow the controller's own header
+  EXPECT_NE(export_error(arch, options).find("the #include would be ambiguous: name the gains header "
+                                             "e.g. 'aerotune_gains.h'"),
+            std::string::npos);
 }
 
 TEST(CExportErrors, ValueBeyondFloatNamesTheParameter) {

@@ -84,6 +84,10 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   p.spec_path = kSpec;
   p.spec_hash = spec.hash;
   p.gains_path = gains_path_;
+  for (const char* file : {"models/r50-hover.yaml", "models/r50-hover-soft-rotor.yaml",
+                           "models/r50-hover-stiff-rotor.yaml"}) {
+    p.model_hashes.push_back(content_hash(export_test::read_text(testing::source_path(file))));
+  }
   CExportOptions options;
   options.prefix = "r50";
   options.precision = CPrecision::kFloat;
@@ -99,6 +103,7 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   EXPECT_NE(h.find("seed 7"), std::string::npos);
   EXPECT_NE(h.find(" * Exported:    1970-01-02T00:00:00Z"), std::string::npos);
   EXPECT_NE(h.find(spec.hash), std::string::npos);
+  EXPECT_NE(h.find(" * Models:      nominal (fnv1a64:"), std::string::npos);
 
   // Same inputs, same bytes.
   const std::string again = dir_->file("again/r50_gains.h");

@@ -41,6 +41,9 @@ struct ExportProvenance {
   std::string spec_path;     // the spec the architecture was built from
   std::string spec_hash;     // content_hash() of its bytes
   std::string gains_path;    // the gains file exported
+  // content_hash() of each model file, in architecture model order; empty
+  // leaves them out.
+  std::vector<std::string> model_hashes;
   GainsFile gains;           // its contents: the tune's provenance and goal values
 };
 
