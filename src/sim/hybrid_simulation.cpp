@@ -224,12 +224,16 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
         r.integrator_names.push_back(blk.name() + "." + s.name);
     }
   }
+  std::vector<int> recorded;
+  for (const auto& name : options.record_signals) recorded.push_back(arch.signal_index(name));
+  r.signal_names = options.record_signals;
   r.t.resize(rows);
   r.exogenous.resize(rows, d.inputs.size());
   r.outputs.resize(rows, plant.num_outputs());
   r.commands.resize(rows, sat_inputs.size());
   r.actuators.resize(rows, d.plant_inputs.size());
   r.integrators.resize(rows, r.integrator_names.size());
+  r.signals.resize(rows, recorded.size());
   if (rows == 0) return r;
 
   PlantOde ode;
@@ -288,6 +292,8 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
         r.commands(row, s) = ctrl.signals()(sat_inputs[s]);
       r.actuators.row(row) = applied.transpose();
       r.integrators.row(row) = integ.transpose();
+      for (std::size_t s = 0; s < recorded.size(); ++s)
+        r.signals(row, s) = ctrl.signals()(recorded[s]);
     }
     if (k + 1 < samples) {
       if (continuous) {

@@ -8,14 +8,16 @@
 #include <cmath>
 
 #include "aerotune/architecture/architecture.hpp"
-#include "aerotune/blocks/factory.hpp"
 #include "aerotune/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
 #include "architecture/test_helpers.hpp"
+#include "sim/sim_test_helpers.hpp"
 
 namespace aerotune {
 namespace {
+
+using testing::first_order_pi;
 
 int column(const std::vector<std::string>& names, const std::string& name) {
   const auto it = std::find(names.begin(), names.end(), name);
@@ -24,12 +26,7 @@ int column(const std::vector<std::string>& names, const std::string& name) {
 }
 
 TEST(HybridSimulation, MatchesExactZohClosedLoopAtSamples) {
-  Architecture arch = testing::reference_architecture();
-  const std::vector<std::pair<const char*, double>> gains = {
-      {"roll.kP", 0.35}, {"roll.kI", 0.2},  {"roll.kD", 0.06},  {"roll.c", 0.02},
-      {"pitch.kP", 0.5}, {"pitch.kI", 0.3}, {"pitch.kD", 0.1},  {"yaw.kP", 0.6},
-      {"yaw.kI", 0.2},   {"yaw.kD", 0.1},   {"heave.kP", 0.05}, {"heave.kI", 0.02}};
-  for (const auto& [name, v] : gains) arch.set_parameter(arch.parameter_index(name), v);
+  const Architecture arch = testing::tuned_reference_architecture();
   const Diagram& d = arch.diagram();
   const int steps = 200;
   // Small commands on every axis so no actuator saturates.
@@ -80,48 +77,6 @@ TEST(HybridSimulation, MatchesExactZohClosedLoopAtSamples) {
   EXPECT_GT(std::abs(fine.outputs(5 * 150 + 2, phi) - fine.outputs(5 * 150, phi)), 0.0);
 }
 
-// x' = -x + u, y = x; e = r - y; PI (kP 0.5, kI 2, kaw) into a +-1 saturation.
-Architecture first_order_pi(double kaw) {
-  const double ts = 0.01;
-  const auto block = [&](const std::string& type, const std::string& name,
-                         std::vector<ParameterOverride> params = {},
-                         std::vector<double> signs = {}) {
-    BlockSpec spec;
-    spec.type = type;
-    spec.name = name;
-    spec.sample_time = ts;
-    spec.parameters = std::move(params);
-    spec.signs = std::move(signs);
-    return make_block(spec);
-  };
-  const auto value = [](const char* name, double v) {
-    ParameterOverride p;
-    p.name = name;
-    p.value = v;
-    return p;
-  };
-  Diagram d;
-  d.sample_time = ts;
-  d.inputs = {"r"};
-  d.blocks.push_back({block("sum", "err", {}, {1, -1}), {"r", "y"}, {"e"}, ""});
-  d.blocks.push_back({block("pi", "pi", {value("kP", 0.5), value("kI", 2.0), value("kaw", kaw)}),
-                      {"e", "aw"},
-                      {"uc"},
-                      ""});
-  d.blocks.push_back({block("saturation", "sat", {value("lower", -1.0), value("upper", 1.0)}),
-                      {"uc"},
-                      {"u", "aw"},
-                      ""});
-  d.plant_inputs = {"u"};
-  d.plant_outputs = {"y"};
-  const StateSpace model(Eigen::MatrixXd::Constant(1, 1, -1.0),
-                         Eigen::MatrixXd::Constant(1, 1, 1.0), Eigen::MatrixXd::Constant(1, 1, 1.0),
-                         Eigen::MatrixXd::Zero(1, 1), 0.0, {}, {{"u", ""}}, {{"y", ""}});
-  std::vector<std::unique_ptr<Block>> plants;
-  plants.push_back(testing::plant_block(model, ts));
-  return Architecture(std::move(d), std::move(plants), {"lag"});
-}
-
 // r = 2 is beyond authority (y -> 1 at u = 1): u stays at the limit, so
 // y(t) = 1 - exp(-t) exactly, between samples too. With back-calculation the
 // integrator settles where kI e + kaw (1 - kP e - xI) = 0 with e -> 1:
@@ -162,6 +117,27 @@ TEST(HybridSimulation, RateLimitActsOnHeldActuator) {
   for (int k = 0; k <= 100; ++k) {
     ASSERT_NEAR(r.actuators(k, 0), std::min(1.0, 0.02 * (k + 1)), 1e-12) << k;
   }
+}
+
+// Recorded diagram signals are the controller's values at the sample, held
+// in between: e = r - y(t_k), and uc equals the pre-saturation command.
+TEST(HybridSimulation, RecordsNamedSignalsAtSamples) {
+  HybridSimulationOptions opt;
+  opt.points_per_sample = 3;
+  opt.duration = 0.5;
+  opt.record_signals = {"e", "uc"};
+  const Eigen::MatrixXd exo = Eigen::MatrixXd::Constant(1, 1, 0.4);
+  const HybridSimulationResult r = simulate_hybrid(first_order_pi(10.0), 0, exo, opt);
+  ASSERT_EQ(r.signal_names, opt.record_signals);
+  ASSERT_EQ(r.signals.rows(), r.t.size());
+  for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+    const Eigen::Index sample_row = i - i % 3;
+    ASSERT_NEAR(r.signals(i, 0), 0.4 - r.outputs(sample_row, 0), 1e-15) << "row " << i;
+    ASSERT_EQ(r.signals(i, 1), r.commands(i, 0)) << "row " << i;
+  }
+  EXPECT_GT(std::abs(r.signals(30, 0) - r.signals(0, 0)), 0.01);  // it moves
+  opt.record_signals = {"ee"};
+  EXPECT_THROW(simulate_hybrid(first_order_pi(10.0), 0, exo, opt), InputError);
 }
 
 TEST(HybridSimulation, BadOptionsAndInputsAreRefused) {

@@ -43,6 +43,10 @@ struct HybridSimulationOptions {
   std::vector<double> actuator_rate_limit;
   // CVODE step budget per sample interval, > 0.
   long max_steps_per_sample = 100000;
+  // Diagram signals to record by name (e.g. a loop's command-filter outputs),
+  // each the value the controller computed at the sample, held in between.
+  // An unknown name is an InputError with did-you-mean.
+  std::vector<std::string> record_signals;
 
   // Throws InputError naming the offending field.
   void validate() const;
@@ -70,6 +74,9 @@ struct HybridSimulationResult {
   // named "<block>.<state>".
   Eigen::MatrixXd integrators;
   std::vector<std::string> integrator_names;
+  // The options' record_signals, in that order, held over the sample.
+  Eigen::MatrixXd signals;
+  std::vector<std::string> signal_names;
 
   long cvode_steps = 0;  // CVODE internal steps in total (0 for a discrete plant)
 
