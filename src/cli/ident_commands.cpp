@@ -22,6 +22,7 @@
 #include "aerotune/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/output.hpp"
+#include "cli/spec_loop.hpp"
 
 namespace aerotune::cli {
 
@@ -60,6 +61,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
 // A t,u,y record (header required; columns in any order, others ignored).
 struct Record {
   Eigen::VectorXd t, u, y;
+  int last_line = 0;  // line of the last data row (or of the header): for messages
 };
 
 Record read_tuy_csv(const std::string& path) {
@@ -94,6 +96,7 @@ Record read_tuy_csv(const std::string& path) {
     }
   }
   std::vector<double> t, u, y;
+  int last_data_line = line_no;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
@@ -124,12 +127,33 @@ Record read_tuy_csv(const std::string& path) {
     t.push_back(v[0]);
     u.push_back(v[1]);
     y.push_back(v[2]);
+    last_data_line = line_no;
   }
   Record r;
+  r.last_line = last_data_line;
   r.t = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
   r.u = Eigen::Map<const Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size()));
   r.y = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
   return r;
+}
+
+// Where a design from --spec/--gains/--axis came from, for JSON reports.
+Json spec_loop_json(const SpecLoop& l) {
+  Json j = {{"model", l.model_name},
+            {"spec", l.spec_path},
+            {"gains", l.start_values ? Json(nullptr) : Json(l.gains_path)},
+            {"axis", l.axis}};
+  if (l.start_values) j["gains_note"] = "no gains file: the spec's start values";
+  return j;
+}
+
+// The loop runs at the controller's sample time; the record must too.
+void require_sample_time(const SpecLoop& l, double dt) {
+  const double ts = l.system.sample_time();
+  if (std::abs(ts - dt) > 1e-9 * dt) {
+    throw InputError(fmt::format("--dt {}: the loop of {} runs at the controller's sample time {} s",
+                                 format_exact(dt), l.spec_path, format_exact(ts)));
+  }
 }
 
 // Index of a named channel, with the flag in the message.
@@ -169,6 +193,7 @@ struct FsfCliOptions {
   std::string design_model;
   std::string design_input;
   std::string design_output;
+  SpecLoopRequest design_loop;  // --spec/--gains/--axis/--model
 };
 
 std::string step_csv(const FsfEstimate& est, const DesignedStep* design) {
@@ -199,7 +224,8 @@ Json metrics_json(const StepMetrics& m, const std::string& note) {
 }
 
 std::string fsf_json(const FsfCliOptions& o, const Record& r, const FsfOptions& fo,
-                     const FsfEstimate& est, const DesignedStep* design) {
+                     const FsfEstimate& est, const DesignedStep* design,
+                     const SpecLoop* spec_loop) {
   const GlsResult& g = est.gls;
   Json theta_sigma = Json::array();
   for (Eigen::Index i = 0; i < g.theta.size(); ++i)
@@ -249,9 +275,9 @@ std::string fsf_json(const FsfCliOptions& o, const Record& r, const FsfOptions& 
                 {"upper", vector_json(est.upper)}}}};
   if (design) {
     doc["step"]["designed"] = vector_json(design->step);
-    doc["designed"] = {{"model", o.design_model},
-                       {"dc_gain", number_or_null(design->dc_gain)},
-                       {"metrics", metrics_json(design->metrics, design->note)}};
+    doc["designed"] = spec_loop ? spec_loop_json(*spec_loop) : Json{{"model", o.design_model}};
+    doc["designed"]["dc_gain"] = number_or_null(design->dc_gain);
+    doc["designed"]["metrics"] = metrics_json(design->metrics, design->note);
     if (!std::isfinite(design->dc_gain)) doc["designed"]["note"] = "dc_gain is infinite (null)";
   }
   return doc.dump(2) + "\n";
@@ -308,15 +334,28 @@ void run_fsf(const FsfCliOptions& o) {
     throw InputError(fmt::format("--settling-s {} / --dt {} / --n {}: {}", o.settling_s, o.dt, o.n,
                                  e.what()));
   }
+  const SpecLoopRequest& dl = o.design_loop;
+  if (dl.spec.empty() && !(dl.gains.empty() && dl.axis.empty() && dl.model.empty())) {
+    throw InputError("--gains, --axis and --model name a loop of --spec: give --spec too");
+  }
+  if (!dl.spec.empty() && !o.design_model.empty()) {
+    throw InputError("--spec and --design-model both give a design: give one");
+  }
   // The design loads before the record is estimated: a bad file fails fast.
   std::unique_ptr<Model> design_model;
   if (!o.design_model.empty()) design_model = std::make_unique<Model>(load_model_file(o.design_model));
+  std::unique_ptr<SpecLoop> spec_loop;
+  if (!dl.spec.empty()) {
+    spec_loop = std::make_unique<SpecLoop>(load_spec_loop(dl));
+    require_sample_time(*spec_loop, o.dt);
+  }
 
   const Record r = read_tuy_csv(o.file);
   if (r.t.size() < fo.min_samples()) {
     throw InputError(fmt::format(
-        "{}: {} samples; N = {} (settling {} s at dt {} s) with n = {} needs at least {}", o.file,
-        r.t.size(), fo.settling_samples, o.settling_s, o.dt, o.n, fo.min_samples()));
+        "{}:{}: the record ends after {} samples; N = {} (settling {} s at dt {} s) with n = {} "
+        "needs at least {}", o.file, r.last_line, r.t.size(), fo.settling_samples, o.settling_s,
+        o.dt, o.n, fo.min_samples()));
   }
   // The estimate assumes uniform sampling at --dt.
   const double mean_dt = (r.t(r.t.size() - 1) - r.t(0)) / static_cast<double>(r.t.size() - 1);
@@ -332,13 +371,16 @@ void run_fsf(const FsfCliOptions& o) {
     const int out = channel_index(sys, "--design-output", o.design_output, false, o.design_model);
     design = std::make_unique<DesignedStep>(designed_step_response(
         sys, in, out, o.dt, static_cast<int>(est.step.size()), fo.metrics));
+  } else if (spec_loop) {
+    design = std::make_unique<DesignedStep>(designed_step_response(
+        spec_loop->system, 0, 0, o.dt, static_cast<int>(est.step.size()), fo.metrics));
   }
   if (!o.output.empty()) {
     write_file_atomically(o.output, step_csv(est, design.get()));
-    write_file_atomically("-", o.json ? fsf_json(o, r, fo, est, design.get())
+    write_file_atomically("-", o.json ? fsf_json(o, r, fo, est, design.get(), spec_loop.get())
                                       : fsf_text(fo, est, design.get()));
   } else {
-    write_file_atomically("-", o.json ? fsf_json(o, r, fo, est, design.get())
+    write_file_atomically("-", o.json ? fsf_json(o, r, fo, est, design.get(), spec_loop.get())
                                       : step_csv(est, design.get()));
   }
 }
@@ -347,7 +389,10 @@ void run_fsf(const FsfCliOptions& o) {
 // aerotune relay
 
 struct RelayCliOptions {
-  std::string model;
+  std::string model;  // model file or tuning spec
+  std::string gains;  // spec form: --gains, --axis, --model
+  std::string axis;
+  std::string spec_model;
   std::string input;
   std::string output;
   std::string disturbance_input;
@@ -433,20 +478,40 @@ void run_relay(const RelayCliOptions& o, bool dt_given) {
   if (!(o.dt > 0.0) || !std::isfinite(o.dt)) {
     throw InputError(fmt::format("--dt {}: must be finite and > 0 s", o.dt));
   }
-  const Model m = load_model_file(o.model);
-  StateSpace loop = m.system;
-  if (!loop.is_discrete()) {
-    loop = discretize(loop, o.dt);
-  } else if (dt_given && std::abs(loop.sample_time() - o.dt) > 1e-9 * o.dt) {
-    throw InputError(fmt::format("--dt {}: model '{}' is discrete with sample time {} s", o.dt,
-                                 m.name, loop.sample_time()));
-  }
+  const bool spec_form = !o.gains.empty() || !o.axis.empty() || !o.spec_model.empty() ||
+                         is_tuning_spec_file(o.model);
+  Model m;
+  StateSpace loop;
   RelayChannels ch;
-  ch.setpoint_input = channel_index(loop, "--input", o.input, true, o.model);
-  ch.output = channel_index(loop, "--output", o.output, false, o.model);
-  if (!o.disturbance_input.empty()) {
-    ch.disturbance_input =
-        channel_index(loop, "--disturbance-input", o.disturbance_input, true, o.model);
+  std::unique_ptr<SpecLoop> spec_loop;
+  if (spec_form) {
+    if (!o.input.empty() || !o.output.empty()) {
+      throw InputError(fmt::format("--input/--output name model channels; {} is a tuning spec, "
+                                   "whose loop --axis fixes the set point and output",
+                                   o.model));
+    }
+    SpecLoopRequest request{o.model, o.gains, o.axis, o.spec_model, {}, "--disturbance-input"};
+    if (!o.disturbance_input.empty()) request.extra_inputs.push_back(o.disturbance_input);
+    spec_loop = std::make_unique<SpecLoop>(load_spec_loop(request));
+    m.name = spec_loop->description();
+    loop = spec_loop->system;
+    if (dt_given) require_sample_time(*spec_loop, o.dt);
+    if (!o.disturbance_input.empty()) ch.disturbance_input = 1;
+  } else {
+    m = load_model_file(o.model);
+    loop = m.system;
+    if (!loop.is_discrete()) {
+      loop = discretize(loop, o.dt);
+    } else if (dt_given && std::abs(loop.sample_time() - o.dt) > 1e-9 * o.dt) {
+      throw InputError(fmt::format("--dt {}: model '{}' is discrete with sample time {} s", o.dt,
+                                   m.name, loop.sample_time()));
+    }
+    ch.setpoint_input = channel_index(loop, "--input", o.input, true, o.model);
+    ch.output = channel_index(loop, "--output", o.output, false, o.model);
+    if (!o.disturbance_input.empty()) {
+      ch.disturbance_input =
+          channel_index(loop, "--disturbance-input", o.disturbance_input, true, o.model);
+    }
   }
   const RelayExperiment e = run_relay_experiment(loop, ch, ro);
   std::string csv = "t,u,y\n";
@@ -458,13 +523,13 @@ void run_relay(const RelayCliOptions& o, bool dt_given) {
   if (o.json) {
     Json segs = Json::array();
     for (const auto& s : e.segments) segs.push_back(segment_json(s));
-    Json doc = {{"model", m.name},
-                {"input", loop.inputs()[static_cast<std::size_t>(ch.setpoint_input)].name},
+    Json doc = spec_loop ? spec_loop_json(*spec_loop) : Json{{"model", m.name}};
+    doc.update({{"input", loop.inputs()[static_cast<std::size_t>(ch.setpoint_input)].name},
                 {"output", loop.outputs()[static_cast<std::size_t>(ch.output)].name},
                 {"sample_time", loop.sample_time()},
                 {"samples", e.t.size()},
                 {"seed", o.seed},
-                {"segments", segs}};
+                {"segments", segs}});
     report = doc.dump(2) + "\n";
   } else {
     report = fmt::format("relay experiment on '{}': {} samples at {} s\n", m.name, e.t.size(),
@@ -524,15 +589,30 @@ void register_ident_commands(CLI::App& app) {
                   "column 'designed'");
   fsf->add_option("--design-input", fo->design_input, "Set-point input of --design-model");
   fsf->add_option("--design-output", fo->design_output, "Controlled output of --design-model");
+  fsf->add_option("--spec", fo->design_loop.spec,
+                  "Tuning spec: adds the step response of its loop --axis (command -> controlled "
+                  "variable, every loop closed) as column 'designed'");
+  fsf->add_option("--gains", fo->design_loop.gains,
+                  "Gains file for --spec (default: the spec's start values)");
+  fsf->add_option("--axis", fo->design_loop.axis, "Loop (axis) of --spec, e.g. roll");
+  fsf->add_option("--model", fo->design_loop.model, "Model of --spec (default: its first)");
   fsf->callback([fo] { run_fsf(*fo); });
 
   auto ro = std::make_shared<RelayCliOptions>();
   CLI::App* relay = app.add_subcommand(
       "relay", "Relay-feedback experiment in simulation on a closed-loop model; writes t,u,y CSV");
-  relay->add_option("MODEL", ro->model, "Closed-loop model file (set point -> output)")
+  relay->add_option("MODEL", ro->model,
+                    "Closed-loop model file (set point -> output), or a tuning spec (then "
+                    "--axis names the loop, closed with --gains)")
       ->required();
-  relay->add_option("--input", ro->input, "Set-point input the relay drives (needed if several)");
-  relay->add_option("--output", ro->output, "Measured output (needed if several)");
+  relay->add_option("--gains", ro->gains,
+                    "Spec form: gains file (default: the spec's start values)");
+  relay->add_option("--axis", ro->axis,
+                    "Spec form: the loop (axis) whose command the relay drives, e.g. roll");
+  relay->add_option("--model", ro->spec_model, "Spec form: model (default: the spec's first)");
+  relay->add_option("--input", ro->input,
+                    "Model form: set-point input the relay drives (needed if several)");
+  relay->add_option("--output", ro->output, "Model form: measured output (needed if several)");
   relay->add_option("--d", ro->d, "Relay amplitude d (set-point units)")->capture_default_str();
   relay->add_option("--eps", ro->eps, "Relay hysteresis eps (output units)")
       ->capture_default_str();
@@ -555,7 +635,8 @@ void register_ident_commands(CLI::App& app) {
   relay->add_option("--disturbance-pole", ro->disturbance_pole, "AR(1) disturbance pole a, |a| < 1")
       ->capture_default_str();
   relay->add_option("--disturbance-input", ro->disturbance_input,
-                    "Feed the disturbance to this model input instead of adding it to y");
+                    "Feed the disturbance to this model input (spec form: this signal, e.g. the "
+                    "plant input dlat) instead of adding it to y");
   relay->add_option("--seed", ro->seed, "Seed of the noise streams")->capture_default_str();
   relay->add_option("-o,--output-file", ro->out_file,
                     "Write the CSV here (atomically); the oscillation report then goes to stdout");

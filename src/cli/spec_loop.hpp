@@ -1,0 +1,60 @@
+// One loop of a tuning spec as a plain closed-loop system: spec + gains +
+// axis (+ model) -> the discrete StateSpace from the loop's command to its
+// controlled variable, every loop closed. For the commands that work on a
+// single tuned loop (relay, fsf --spec; simulate could share find_axis and
+// find_model).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "aerotune/architecture/architecture.hpp"
+#include "aerotune/architecture/diagram.hpp"
+#include "aerotune/lti/state_space.hpp"
+
+namespace aerotune::cli {
+
+struct SpecLoopRequest {
+  std::string spec;   // tuning spec file
+  std::string gains;  // gains file; "" = the spec's start values (said on stderr)
+  std::string axis;   // loop name, e.g. "roll"
+  std::string model;  // model name; "" = the spec's first model
+  // Further closed-loop inputs after the command (signal names: exogenous
+  // inputs or injection points, e.g. a plant input for a disturbance).
+  std::vector<std::string> extra_inputs;
+  std::string extra_inputs_flag = "input";  // names them in messages, e.g. "--disturbance-input"
+};
+
+struct SpecLoop {
+  std::string spec_path;   // as requested
+  std::string gains_path;  // "" when start_values
+  std::string spec_name;
+  std::string model_name;
+  std::string axis;
+  std::string command;     // input 0 of `system`
+  std::string controlled;  // output 0 of `system`
+  bool start_values = false;  // no gains file: the spec's start values
+  // Discrete (the controller's sample time): inputs command then
+  // extra_inputs, output the controlled variable.
+  StateSpace system;
+
+  // "spec r50-inner-loop, model nominal, axis roll (roll.cmd -> phi)".
+  std::string description() const;
+};
+
+// The loop named `axis`; InputError "--axis 'x': ..." with did-you-mean and
+// the list of axes.
+const LoopSpec& find_axis(const Diagram& diagram, const std::string& axis);
+// Index of the model named `name` ("" = 0); InputError "--model 'x': ...".
+int find_model(const Architecture& architecture, const std::string& name);
+
+// Loads the spec and the gains, finds axis and model, closes the loop.
+// InputError (exit 2) for any bad file or name, before anything is written.
+SpecLoop load_spec_loop(const SpecLoopRequest& request);
+
+// True when `path` reads as a tuning spec (a YAML map with the top-level
+// key `aerotune`, which model files do not have). False for anything else,
+// including unreadable files: the caller's own loader reports those.
+bool is_tuning_spec_file(const std::string& path);
+
+}  // namespace aerotune::cli
