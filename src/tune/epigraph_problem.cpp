@@ -85,15 +85,9 @@ void EpigraphProblem::request_stop(StopReason reason, const std::string& message
   stop_message_ = message;
 }
 
-bool EpigraphProblem::check_limits(bool gradient) {
+bool EpigraphProblem::check_interrupts() {
   if (limits_.stop != nullptr && limits_.stop->load(std::memory_order_relaxed)) {
     request_stop(StopReason::kStopped, "stopped on request");
-  } else if (evaluations_ >= limits_.max_evaluations) {
-    request_stop(StopReason::kMaxEvaluations,
-                 fmt::format("{} evaluations reached (max_evaluations)", evaluations_));
-  } else if (gradient && gradient_evaluations_ >= limits_.max_gradient_evaluations) {
-    request_stop(StopReason::kMaxIterations,
-                 fmt::format("{} iterations reached (max_iterations)", gradient_evaluations_));
   } else if (limits_.max_time_s > 0.0) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - limits_.start_time)
@@ -106,12 +100,27 @@ bool EpigraphProblem::check_limits(bool gradient) {
   return stop_reason_ == StopReason::kNone;
 }
 
+bool EpigraphProblem::check_limits(bool gradient) {
+  if (!check_interrupts()) return false;
+  if (evaluations_ >= limits_.max_evaluations) {
+    request_stop(StopReason::kMaxEvaluations,
+                 fmt::format("{} evaluations reached (max_evaluations)", evaluations_));
+  } else if (gradient && gradient_evaluations_ >= limits_.max_gradient_evaluations) {
+    request_stop(StopReason::kMaxIterations,
+                 fmt::format("{} iterations reached (max_iterations)", gradient_evaluations_));
+  }
+  return stop_reason_ == StopReason::kNone;
+}
+
 EpigraphProblem::Status EpigraphProblem::evaluate(const double* z, bool gradient) {
   if (stop_reason_ != StopReason::kNone) return Status::kStop;
   const int n = layout_.num_tunables;
   const bool same_point =
       has_values_ && (n == 0 || std::memcmp(last_y_.data(), z, sizeof(double) * n) == 0);
   if (same_point && (!gradient || has_gradient_)) {
+    // No evaluation, but stop requests and the time limit still apply (a
+    // solver cycling on one point must not run forever).
+    if (!check_interrupts()) return Status::kStop;
     return last_finite_ ? Status::kOk : Status::kNonFinite;
   }
   if (!check_limits(gradient)) return Status::kStop;
@@ -240,8 +249,11 @@ PointScore EpigraphProblem::score() const {
 
 void EpigraphProblem::constraints(const double* z, double* c) const {
   const double t = z[layout_.num_tunables];
+  const double hard_target = 1.0 - layout_.feasibility_tolerance;
   for (int r = 0; r < layout_.num_rows; ++r) {
-    c[r] = row_active_[r] ? piece_value_[r] - (row_uses_t_[r] ? t : 1.0) : -1.0;
+    // A hard piece aims at 1 - tolerance, so that a solver meeting its own
+    // constraint tolerance still reports every hard value <= 1.
+    c[r] = row_active_[r] ? piece_value_[r] - (row_uses_t_[r] ? t : hard_target) : -1.0;
   }
 }
 

@@ -124,7 +124,8 @@ class EpigraphProblem {
   const Eigen::VectorXd& best_values() const { return best_x_; }  // physical
 
  private:
-  bool check_limits(bool gradient);
+  bool check_interrupts();  // stop request, time limit
+  bool check_limits(bool gradient);  // those, and the evaluation limits
   Status evaluate_now(const double* z, bool gradient);
   PointScore score() const;
 

@@ -145,7 +145,8 @@ BackendOutcome solve_with_nlopt(EpigraphProblem& problem, const TuneOptions& opt
     outcome.error = StartError::kSolverFailed;
     outcome.message = fmt::format("NLopt set-up failed: {}", e.what());
   }
-  outcome.iterations = problem.gradient_evaluations();
+  // One gradient evaluation per major iteration, after the start point's.
+  outcome.iterations = std::max(0, problem.gradient_evaluations() - 1);
   return outcome;
 }
 

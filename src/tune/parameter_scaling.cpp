@@ -15,7 +15,8 @@ bool finite_bound(double b) { return std::abs(b) < TuneOptions::kInfiniteBound; 
 }  // namespace
 
 VariableScaling::VariableScaling(const Eigen::VectorXd& start, const Eigen::VectorXd& lower,
-                                 const Eigen::VectorXd& upper, ParameterScaling mode) {
+                                 const Eigen::VectorXd& upper, ParameterScaling mode,
+                                 double log_floor_fraction) {
   const int n = static_cast<int>(start.size());
   scales_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -35,6 +36,14 @@ VariableScaling::VariableScaling(const Eigen::VectorXd& start, const Eigen::Vect
       s.kind = ScaleKind::kLog;
       s.offset = std::log(x0);
       s.scale = 1.0;
+    } else if (has_lower && has_upper && lower[i] == 0.0 && upper[i] > 0.0 &&
+               mode == ParameterScaling::kAuto) {
+      // A gain in [0, U]: log with a floor f, so y resolves small gains (a
+      // decade of x takes a similar step in y above f) and 0 is reachable.
+      s.kind = ScaleKind::kLog;
+      s.shift = log_floor_fraction * upper[i];
+      s.offset = std::log(s.shift);
+      s.scale = std::log(upper[i] + s.shift) - s.offset;
     } else if (has_lower && has_upper) {
       s.kind = ScaleKind::kLinear;
       s.offset = lower[i];
@@ -57,13 +66,13 @@ VariableScaling::VariableScaling(const Eigen::VectorXd& start, const Eigen::Vect
 double VariableScaling::to_physical(int i, double y) const {
   const ParameterScale& s = scales_[i];
   const double u = s.offset + s.scale * y;
-  const double x = s.kind == ScaleKind::kLog ? std::exp(u) : u;
+  const double x = s.kind == ScaleKind::kLog ? std::exp(u) - s.shift : u;
   return std::clamp(x, s.lower, s.upper);
 }
 
 double VariableScaling::to_scaled(int i, double x) const {
   const ParameterScale& s = scales_[i];
-  const double u = s.kind == ScaleKind::kLog ? std::log(x) : x;
+  const double u = s.kind == ScaleKind::kLog ? std::log(x + s.shift) : x;
   return (u - s.offset) / s.scale;
 }
 

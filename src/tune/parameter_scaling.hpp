@@ -13,13 +13,14 @@ namespace aerotune::tune_detail {
 
 enum class ScaleKind {
   kLinear,  // y = (x - offset) / scale
-  kLog,     // y = (ln x - offset) / scale
+  kLog,     // y = (ln(x + shift) - offset) / scale
 };
 
 struct ParameterScale {
   ScaleKind kind = ScaleKind::kLinear;
   double offset = 0.0;
   double scale = 1.0;
+  double shift = 0.0;  // kLog: 0 for a positive gain, the floor f for a [0, U] gain
   double lower = 0.0, upper = 1.0;      // physical bounds (+-inf when infinite)
   double y_lower = 0.0, y_upper = 1.0;  // optimiser bounds (+-inf when infinite)
 };
@@ -29,7 +30,8 @@ class VariableScaling {
   VariableScaling() = default;
   // `start` are the start values (physical); bounds with |b| >= kInfiniteBound are infinite.
   VariableScaling(const Eigen::VectorXd& start, const Eigen::VectorXd& lower,
-                  const Eigen::VectorXd& upper, ParameterScaling mode);
+                  const Eigen::VectorXd& upper, ParameterScaling mode,
+                  double log_floor_fraction = 1e-3);
   int size() const { return static_cast<int>(scales_.size()); }
   const ParameterScale& scale(int i) const { return scales_[i]; }
 

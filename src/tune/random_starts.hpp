@@ -22,9 +22,10 @@ std::mt19937_64 start_generator(std::uint64_t seed, std::uint64_t k);
 double uniform01(std::mt19937_64& generator);
 
 // Start point of start k in optimiser space. k = 0: the scaled start values
-// `y0`. k >= 1: y_i uniform in [y_lower_i, y_upper_i], an infinite side
-// replaced by y0_i -+ half_width (and the result kept inside the bounds).
+// `y0`. k >= 1: y_i uniform in [y0_i - spread (y0_i - y_lower_i), y0_i +
+// spread (y_upper_i - y0_i)], an infinite side replaced by y0_i -+
+// half_width (and the result kept inside the bounds).
 Eigen::VectorXd start_point(const VariableScaling& scaling, const Eigen::VectorXd& y0,
-                            std::uint64_t seed, int k, double half_width);
+                            std::uint64_t seed, int k, double half_width, double spread = 1.0);
 
 }  // namespace aerotune::tune_detail

@@ -89,7 +89,8 @@ void run_start(Run& run, int k) {
   const TuneOptions& options = run.options;
 
   const Eigen::VectorXd y =
-      start_point(run.scaling, run.y0, options.seed, k, options.unbounded_sample_half_width);
+      start_point(run.scaling, run.y0, options.seed, k, options.unbounded_sample_half_width,
+                  options.start_spread);
   Eigen::VectorXd x;
   run.scaling.to_physical(y.data(), x);
   summary.start_values = to_vector(x);
@@ -278,7 +279,7 @@ TuneResult tune(const Architecture& architecture, const std::vector<const Goal*>
                                    upper[i]));
     }
   }
-  const VariableScaling scaling(x0, lower, upper, options.scaling);
+  const VariableScaling scaling(x0, lower, upper, options.scaling, options.log_floor_fraction);
   Eigen::VectorXd y0(n);
   scaling.to_scaled(x0, y0.data());
   for (int i = 0; i < n; ++i) {
@@ -345,35 +346,12 @@ TuneResult tune(const Architecture& architecture, const std::vector<const Goal*>
   // Final analysis: every goal at the best point, on a fresh evaluator.
   const Clock::time_point t_analysis = Clock::now();
   const Eigen::VectorXd& best_x = run.records[best].best_x;
-  std::vector<std::vector<GoalValue>> values(goals.size());
-  analysis_evaluator->evaluate(best_x, false, values);
+  GoalEvaluation final_values = evaluate_goal_reports(architecture, goals, *analysis_evaluator,
+                                                      best_x, options.feasibility_tolerance);
   ++summary.evaluations;
-  double soft = -std::numeric_limits<double>::infinity();
-  double hard = -std::numeric_limits<double>::infinity();
-  for (std::size_t g = 0; g < goals.size(); ++g) {
-    const Goal& goal = *goals[g];
-    for (std::size_t s = 0; s < values[g].size() && s < goal.models().size(); ++s) {
-      const GoalValue& v = values[g][s];
-      GoalReport report;
-      report.goal = static_cast<int>(g);
-      report.name = goal.name();
-      report.kind = goal.kind();
-      report.hard = goal.hard();
-      report.model = goal.models()[s];
-      report.model_name = architecture.model_name(report.model);
-      report.value = v.value;
-      report.met = v.value <= 1.0 + options.feasibility_tolerance;
-      report.where = v.where;
-      report.frequency_hz = v.frequency_hz;
-      double& largest = goal.hard() ? hard : soft;
-      largest = std::max(largest, v.value);
-      if (goal.hard() &&
-          (summary.worst_hard < 0 || v.value > summary.goals[summary.worst_hard].value)) {
-        summary.worst_hard = static_cast<int>(summary.goals.size());
-      }
-      summary.goals.push_back(std::move(report));
-    }
-  }
+  summary.goals = std::move(final_values.goals);
+  summary.worst_hard = final_values.worst_hard;
+  const double soft = final_values.soft, hard = final_values.hard;
   summary.best_start = best;
   summary.soft = layout.has_soft ? soft : std::numeric_limits<double>::quiet_NaN();
   summary.hard = layout.has_hard ? hard : std::numeric_limits<double>::quiet_NaN();

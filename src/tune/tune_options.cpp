@@ -109,6 +109,13 @@ bool validate(const TuneOptions& o, std::string* message) {
     fail("scaling is not one of auto, linear");
   }
   positive("unbounded_sample_half_width", o.unbounded_sample_half_width);
+  if (!(o.log_floor_fraction > 0.0 && o.log_floor_fraction < 1.0)) {
+    fail(fmt::format("log_floor_fraction = {} violates 0 < log_floor_fraction < 1",
+                     o.log_floor_fraction));
+  }
+  if (!(o.start_spread > 0.0 && o.start_spread <= 1.0)) {
+    fail(fmt::format("start_spread = {} violates 0 < start_spread <= 1", o.start_spread));
+  }
   if (std::isnan(o.ipopt_epigraph_lower_bound) || o.ipopt_epigraph_lower_bound == HUGE_VAL) {
     fail(fmt::format("ipopt_epigraph_lower_bound = {} violates -inf <= "
                      "ipopt_epigraph_lower_bound < inf",

@@ -66,18 +66,23 @@ TEST_P(TuneAnalytic, CircleOptimumFromEveryStart) {
   const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), options(4));
   const double tol = GetParam().x_tol;
   const double vtol = GetParam().value_tol;
-  const double expected_soft = std::pow(3.0 - std::sqrt(2.0), 2) / 2.0;
+  // The solvers aim at hard <= 1 - feasibility_tolerance: the circle's
+  // radius is 2 sqrt(bound), the optimum x = y = sqrt(2 bound).
+  const double bound = 1.0 - options(4).feasibility_tolerance;
+  const double x_opt = std::sqrt(2.0 * bound);
+  const double expected_soft = std::pow(3.0 - x_opt, 2) / 2.0;
   for (const StartSummary& s : r.summary.starts) {
     SCOPED_TRACE(::testing::Message() << "start " << s.index << " " << to_string(s.termination)
                                       << " " << s.message);
     EXPECT_TRUE(s.feasible);
-    EXPECT_NEAR(s.best_values[0], std::sqrt(2.0), tol);
-    EXPECT_NEAR(s.best_values[1], std::sqrt(2.0), tol);
+    EXPECT_NEAR(s.best_values[0], x_opt, tol);
+    EXPECT_NEAR(s.best_values[1], x_opt, tol);
     EXPECT_NEAR(s.soft, expected_soft, vtol);
   }
   EXPECT_TRUE(r.summary.feasible);
   EXPECT_NEAR(r.summary.soft, expected_soft, vtol);
-  EXPECT_NEAR(r.summary.hard, 1.0, tol);
+  EXPECT_NEAR(r.summary.hard, bound, tol);
+  EXPECT_LE(r.summary.hard, 1.0);
   EXPECT_EQ(r.tunable_values.size(), 2);
   EXPECT_EQ(r.summary.num_constraints, 2 + 3);
   // Every goal on every model is reported at the best point.

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -48,6 +49,24 @@ using GoalEvaluatorFactory = std::function<std::unique_ptr<GoalEvaluator>()>;
 std::unique_ptr<GoalEvaluator> make_goal_evaluator(const Architecture& architecture,
                                                    const std::vector<const Goal*>& goals,
                                                    const GoalContextOptions& context = {});
+
+// Every goal on every model it applies to, evaluated once at
+// `tunable_values` (physical, tunable_parameters() order) by `evaluator`:
+// the reports tune() puts in TuneSummary::goals, so that a later analysis
+// of a gains file (same evaluator kind, same values) reproduces them bit
+// for bit.
+struct GoalEvaluation {
+  std::vector<GoalReport> goals;
+  double soft = -std::numeric_limits<double>::infinity();  // largest soft value (-inf: none)
+  double hard = -std::numeric_limits<double>::infinity();  // largest hard value (-inf: none)
+  bool feasible = true;  // every hard value <= 1 + feasibility_tolerance
+  int worst_hard = -1;   // index into goals of the largest hard value; -1 without hard goals
+};
+GoalEvaluation evaluate_goal_reports(const Architecture& architecture,
+                                     const std::vector<const Goal*>& goals,
+                                     GoalEvaluator& evaluator,
+                                     const Eigen::VectorXd& tunable_values,
+                                     double feasibility_tolerance);
 
 // Tunes `architecture`'s tunable parameters (start values, bounds) for
 // `goals`. Throws InputError for invalid options or an ill-posed problem

@@ -92,8 +92,8 @@ struct TuneOptions {
   int threads = 0;
 
   // Limits per start. Iterations: Ipopt's iterations; NLopt has no iteration
-  // count of its own, so there an iteration is one gradient evaluation
-  // (exactly one per SLSQP major iteration, plus the start point).
+  // count of its own, so there iterations = gradient evaluations - 1 (SLSQP
+  // evaluates the gradient once per major iteration, and at the start).
   int max_iterations = 500;
   // Goal-set evaluations (every goal on every model at one point, with or
   // without gradient) per start.
@@ -113,19 +113,29 @@ struct TuneOptions {
   double optimality_tolerance = 1e-7;
   // A point meets the hard goals when every hard value <= 1 +
   // feasibility_tolerance. Also NLopt's constraint tolerance and Ipopt's
-  // constr_viol_tol.
+  // constr_viol_tol; the solvers are given hard_j <= 1 - feasibility_tolerance,
+  // so a converged design meets every bound of 1 itself, not only within
+  // the tolerance.
   double feasibility_tolerance = 1e-6;
 
-  // Parameter scaling (see ParameterScaling). kLog: y = (ln x - ln lower) /
-  // (ln upper - ln lower); kLinear: y = (x - lower) / (upper - lower). A
-  // bound with |bound| >= kInfiniteBound is infinite; a parameter with an
+  // Parameter scaling (see ParameterScaling), every bounded y in [0, 1]:
+  //   positive gain, 0 < lower < upper < inf (kAuto):
+  //     y = (ln x - ln lower) / (ln upper - ln lower);
+  //   gain in [0, U] (kAuto): log with a floor f = log_floor_fraction * U,
+  //     y = ln((x + f) / f) / ln((U + f) / f)   (0 reachable, small gains resolved);
+  //   otherwise (or kLinear): y = (x - lower) / (upper - lower).
+  // A bound with |bound| >= kInfiniteBound is infinite; a parameter with an
   // infinite bound is scaled y = (x - x0) / max(|x0|, 1) (x0 its start
-  // value; log: y = ln(x / x0) when only the upper bound is infinite and
-  // lower > 0).
+  // value), or y = ln(x / x0) when 0 < lower and upper is infinite (kAuto).
   ParameterScaling scaling = ParameterScaling::kAuto;
-  // Random starts sample y uniformly in [y_lower, y_upper]; an infinite side
-  // is replaced by y0 -+ unbounded_sample_half_width (y units, so x0 +-
+  double log_floor_fraction = 1e-3;  // f / U, in (0, 1)
+  // Random start k (k >= 1) samples each y_i uniformly in
+  //   [y0_i - start_spread (y0_i - y_lower_i), y0_i + start_spread (y_upper_i - y0_i)],
+  // y0 the scaled start value: start_spread = 1 is the whole bounds box,
+  // smaller values stay nearer the spec's start. An infinite side is
+  // replaced by y0 -+ unbounded_sample_half_width (y units, so x0 +-
   // unbounded_sample_half_width * max(|x0|, 1) on a linear parameter).
+  double start_spread = 1.0;  // in (0, 1]
   double unbounded_sample_half_width = 1.0;
   static constexpr double kInfiniteBound = 1e20;
 
