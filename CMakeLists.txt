@@ -37,13 +37,14 @@ include(cmake/AerotuneModule.cmake)
 aerotune_module(lti DEPS fmt::fmt)
 aerotune_module(blocks DEPS aerotune_lti fmt::fmt)
 aerotune_module(architecture DEPS aerotune_blocks fmt::fmt)
-aerotune_module(spec DEPS aerotune_architecture yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+aerotune_module(goals DEPS aerotune_architecture fmt::fmt)
+aerotune_module(tune DEPS aerotune_goals NLopt::nlopt PkgConfig::IPOPT Threads::Threads fmt::fmt)
+aerotune_module(spec DEPS aerotune_architecture aerotune_goals aerotune_tune yaml-cpp
+                nlohmann_json::nlohmann_json fmt::fmt)
 aerotune_module(ident DEPS aerotune_lti fmt::fmt)
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
 aerotune_module(export DEPS aerotune_sim aerotune_spec fmt::fmt)
-aerotune_module(goals DEPS aerotune_architecture fmt::fmt)
-aerotune_module(tune DEPS aerotune_goals NLopt::nlopt PkgConfig::IPOPT Threads::Threads fmt::fmt)
 
 file(GLOB AEROTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(aerotune ${AEROTUNE_CLI_SOURCES})

@@ -81,3 +81,39 @@ architecture:
         c: {start: 0, lower: -10, upper: 10}
 
 frequency_grid: {from_hz: 0.01, to_hz: nyquist, points: 400}
+
+# The reference goals ("The reference spec, exactly"): hard on every model,
+# at each axis's plant input, loop at a time with every other loop closed.
+goals:
+  - kind: margins                 # disk margin for GM 6 dB / PM 45 deg: alpha = 0.8284
+    name: disk-margins
+    points: [dlat, dlon, dped, dcol]
+    gain_margin_db: 6
+    phase_margin_deg: 45
+  - kind: sensitivity             # |S| <= 5 dB everywhere, <= -21.2 dB at and below 0.05 Hz
+    name: sensitivity
+    points: [dlat, dlon, dped, dcol]
+    peak_db: 5
+    low_db: -21.2
+    low_frequency_hz: 0.05
+  - kind: gain                    # max |FF| <= 29.5 dB, each axis's feedforward filter
+    name: feedforward-gain
+    loops: [roll, pitch, yaw, heave]
+    bound_db: 29.5
+  - kind: feedforward_authority   # |u_ff| <= 0.3 of the half-range for a 1-unit command step
+    name: feedforward-authority
+    loops: [roll, pitch, yaw, heave]
+    step_size: 1
+    fraction: 0.3
+  - kind: stability               # every closed-loop pole decays at >= 0.01 1/s
+    min_decay: 0.01
+  - kind: step_tracking           # soft: gap to the command filter's own output, 3 s
+    name: step-tracking
+    loops: [roll, pitch, yaw, heave]
+    horizon_s: 3
+
+tuning:
+  backend: nlopt
+  algorithm: slsqp
+  starts: 8
+  seed: 1

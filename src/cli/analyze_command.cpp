@@ -1,5 +1,6 @@
 // aerotune analyze SPEC [--gains GAINS] [--json]: closed-loop poles, margins
-// at every analysis point (loop at a time), peak |S| / |T|, command steps.
+// at every analysis point (loop at a time), peak |S| / |T|, command steps,
+// and every spec goal on every model.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,7 @@
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
+#include "cli/goal_report.hpp"
 #include "cli/output.hpp"
 
 namespace aerotune::cli {
@@ -158,7 +160,16 @@ void register_analyze_command(CLI::App& app) {
     Architecture arch = build_architecture(spec);
     if (!gains_path->empty()) apply_gains(load_gains_file(*gains_path), *gains_path, arch);
     const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
-    const std::string text = *json ? analysis_json(spec, arch, a).dump(2) + "\n" : analysis_text(spec, arch, a);
+    // The spec's goals at these gains, by the code path `tune` reports with.
+    const GoalEvaluation goals = evaluate_spec_goals(spec, arch, make_spec_goals(spec, arch));
+    std::string text;
+    if (*json) {
+      Json j = analysis_json(spec, arch, a);
+      add_goals_json(goals, j);
+      text = j.dump(2) + "\n";
+    } else {
+      text = analysis_text(spec, arch, a) + "\nGoals (value <= 1 meets a goal)\n" + goals_table(goals);
+    }
     write_file_atomically(out->empty() ? "-" : *out, text);
   });
 }

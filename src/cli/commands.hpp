@@ -18,5 +18,7 @@ void register_spec_commands(CLI::App& app);
 void register_analyze_command(CLI::App& app);
 // aerotune export (src/cli/export_command.cpp).
 void register_export_command(CLI::App& app);
+// aerotune tune (src/cli/tune_command.cpp).
+void register_tune_command(CLI::App& app);
 
 }  // namespace aerotune::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   aerotune::cli::register_spec_commands(app);
   aerotune::cli::register_analyze_command(app);
   aerotune::cli::register_export_command(app);
+  aerotune::cli::register_tune_command(app);
 
   try {
     app.parse(argc, argv);

@@ -303,10 +303,9 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
   }
   spec::parse_remaining_sections(root, s);
   // Build once here so every diagram error surfaces at load time, located.
-  located(arch, [&] {
-    build_architecture(s);
-    return 0;
-  });
+  const Architecture built = located(arch, [&] { return build_architecture(s); });
+  // And every goal once, so a goal naming an unknown signal fails at load.
+  make_spec_goals(s, built);
   return s;
 }
 

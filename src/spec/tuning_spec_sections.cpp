@@ -3,9 +3,13 @@
 namespace aerotune::spec {
 
 void parse_remaining_sections(const YamlNode& root, TuningSpec& spec) {
-  (void)spec;
-  if (auto g = root.optional("goals")) g->expect_sequence();
-  if (auto t = root.optional("tuning")) t->expect_map();
+  parse_goal_section(root, spec);
+  parse_tuning_section(root, spec);
+  // The goals' frequency grid is the spec's.
+  FrequencyGridOptions& g = spec.goal_context.grid;
+  g.from_hz = spec.grid.from_hz;
+  g.to_hz = spec.grid.to_hz ? *spec.grid.to_hz : 0.0;
+  g.points = spec.grid.points;
 }
 
 }  // namespace aerotune::spec

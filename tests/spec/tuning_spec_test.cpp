@@ -11,27 +11,14 @@
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
+#include "spec/spec_test_helpers.hpp"
 
 namespace aerotune {
 namespace {
 
-std::string source(const std::string& rel) { return std::string(AEROTUNE_SOURCE_DIR) + "/" + rel; }
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
+using testing::read;
+using testing::source;
 
 // A spec text placed in specs/ so its relative model paths resolve.
 std::string spec_path() { return source("specs/r50-inner-loop.yaml"); }

@@ -12,8 +12,11 @@
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/cascaded_inner_loop.hpp"
 #include "aerotune/architecture/diagram.hpp"
+#include "aerotune/goals/goal_context.hpp"
+#include "aerotune/goals/goal_factory.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/spec/model_file.hpp"
+#include "aerotune/tune/tune_options.hpp"
 
 namespace aerotune {
 
@@ -47,6 +50,14 @@ struct TuningSpec {
   std::optional<CascadedInnerLoopSpec> template_table;
   Diagram diagram;
   FrequencyGridSettings grid;
+  // `goals:` in file order, each named (a goal without a name gets its kind,
+  // numbered from the second of a kind: "margins", "margins-2"), then the
+  // implicit stability goal unless the list has a `kind: stability` entry.
+  std::vector<GoalConfig> goals;
+  // `tuning:`; defaults where absent. `progress` is never set by a spec.
+  TuneOptions tuning;
+  // The goals' grid (= `grid`) and peak refinement (`tuning.refine_*`).
+  GoalContextOptions goal_context;
 };
 
 // Reads, validates and expands a spec (models loaded, blocks built); throws
@@ -57,6 +68,12 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
 // The architecture of the spec around every model's plant (discretised at
 // the controller rate as the spec says).
 Architecture build_architecture(const TuningSpec& spec);
+
+// The spec's goals, built on `architecture` (one of build_architecture(spec)).
+// Throws InputError located at the goal's entry for names the architecture
+// does not know (load_tuning_spec has already checked this once).
+std::vector<std::unique_ptr<Goal>> make_spec_goals(const TuningSpec& spec,
+                                                   const Architecture& architecture);
 
 // The frequency grid (rad/s) of the spec for the architecture's sample time.
 std::vector<double> frequency_grid_rad_s(const TuningSpec& spec);

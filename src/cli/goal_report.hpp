@@ -1,0 +1,28 @@
+// The goal table (text and JSON) shared by `tune` and `analyze`, so that
+// `analyze --gains` of a tune's gains file prints the same numbers.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/tune/tune.hpp"
+#include "cli/format.hpp"
+
+namespace aerotune::cli {
+
+// Every spec goal on every model at the architecture's current values (the
+// same evaluator and grid as a tune's final analysis).
+GoalEvaluation evaluate_spec_goals(const TuningSpec& spec, const Architecture& architecture,
+                                   const std::vector<std::unique_ptr<Goal>>& goals);
+
+// Adds "goals": [{"name", "kind", "model", "hard", "value", "met", "where",
+// "frequency_hz", "notes"}], "soft", "hard", "feasible" to `j`. A value that
+// is not finite is null with a note; soft/hard are null without such goals.
+void add_goals_json(const GoalEvaluation& e, Json& j);
+
+// A table: goal, kind, model, hard/soft, value, pass/fail, where.
+std::string goals_table(const GoalEvaluation& e);
+
+}  // namespace aerotune::cli

@@ -1,0 +1,210 @@
+// aerotune tune SPEC [-o gains.yaml] [--starts N] [--seed S] [--backend
+// nlopt|ipopt] [--algorithm slsqp|ccsaq] [--threads T] [--json] [--quiet]:
+// one gain set for every model, hard goals met, soft goals minimised.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <string>
+
+#include "aerotune/architecture/analysis.hpp"
+#include "aerotune/error.hpp"
+#include "aerotune/spec/gains_file.hpp"
+#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/suggest.hpp"
+#include "aerotune/tune/tune.hpp"
+#include "cli/analyze_report.hpp"
+#include "cli/commands.hpp"
+#include "cli/goal_report.hpp"
+#include "cli/output.hpp"
+
+namespace aerotune::cli {
+
+namespace {
+
+struct TuneCommandOptions {
+  std::string spec;
+  std::string output;
+  // Numeric overrides apply only when given (CLI::Option::count() > 0).
+  int starts = 1;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  double max_time_s = 0.0;
+  bool has_starts = false, has_seed = false, has_threads = false, has_max_time = false;
+  std::string backend;
+  std::string algorithm;
+  bool json = false;
+  bool quiet = false;
+};
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+// The default gains path: <spec stem>.gains.yaml in the working directory.
+std::string default_gains_path(const std::string& spec_path) {
+  return std::filesystem::path(spec_path).stem().string() + ".gains.yaml";
+}
+
+void apply_overrides(const TuneCommandOptions& c, TuneOptions& o) {
+  if (c.has_starts) o.starts = c.starts;
+  if (c.has_seed) o.seed = c.seed;
+  if (c.has_threads) o.threads = c.threads;
+  if (c.has_max_time) o.max_time_in_seconds = c.max_time_s;
+  if (!c.backend.empty() && !parse_tune_backend(c.backend, &o.backend)) {
+    throw InputError(fmt::format("--backend: unknown backend '{}'{} (nlopt or ipopt)", c.backend,
+                                 did_you_mean(c.backend, tune_backend_names())));
+  }
+  if (!c.algorithm.empty() && !parse_nlopt_algorithm(c.algorithm, &o.nlopt_algorithm)) {
+    throw InputError(fmt::format("--algorithm: unknown algorithm '{}'{} (slsqp or ccsaq)",
+                                 c.algorithm, did_you_mean(c.algorithm, nlopt_algorithm_names())));
+  }
+  std::string message;
+  if (!validate(o, &message)) throw InputError(message);
+}
+
+// Three decimals, as the reference figures are quoted (soft 0.396, hard
+// 1.000): a hard value of 0.9999996 must not read as a bare "1".
+std::string value_text(double v) {
+  return std::isfinite(v) ? fmt::format("{:.3f}", v) : short_number(v);
+}
+
+std::string soft_hard_text(double soft, double hard, bool feasible) {
+  return fmt::format("soft {}, hard {} ({})", value_text(soft), value_text(hard),
+                     feasible ? "feasible" : "infeasible");
+}
+
+GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& arch,
+                           const TuneOptions& options, const GoalEvaluation& e) {
+  GainsFile g = gains_from_architecture(arch);
+  g.spec_path = spec.path;
+  g.spec_hash = spec.hash;
+  g.engine_version = std::string("aerotune ") + AEROTUNE_VERSION;
+  g.seed = options.seed;
+  g.backend = options.backend == TuneBackend::kNlopt
+                  ? fmt::format("nlopt-{}", to_string(options.nlopt_algorithm))
+                  : std::string(to_string(options.backend));
+  g.created_utc = utc_now();
+  if (std::isfinite(e.soft)) g.soft = e.soft;
+  if (std::isfinite(e.hard)) g.hard = e.hard;
+  g.feasible = e.feasible;
+  for (const GoalReport& r : e.goals) {
+    g.goals.push_back({r.name, r.kind, r.model_name, r.hard, r.value});
+  }
+  return g;
+}
+
+void run_tune(const TuneCommandOptions& c) {
+  const TuningSpec spec = load_tuning_spec(c.spec);
+  Architecture arch = build_architecture(spec);
+  const std::vector<std::unique_ptr<Goal>> goals = make_spec_goals(spec, arch);
+  TuneOptions options = spec.tuning;
+  apply_overrides(c, options);
+  const std::string gains_path = c.output.empty() ? default_gains_path(spec.path) : c.output;
+  // Refuse an unwritable destination before spending the tune on it.
+  const std::filesystem::path parent = std::filesystem::path(gains_path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw InputError(fmt::format("{}: cannot write the gains file: directory {} does not exist",
+                                 gains_path, parent.string()));
+  }
+
+  // Progress on the terminal only: a pipe or a log gets the final lines.
+  const bool progress = !c.quiet && isatty(fileno(stderr)) == 1;
+  if (progress) {
+    options.progress = [](const TuneProgress& p) {
+      fmt::print(stderr, "\r  start {} of {}: best {}, {} evaluations, {:.1f} s   ",
+                 p.starts_finished, p.starts_total,
+                 soft_hard_text(p.best_soft, p.best_hard, p.best_feasible), p.evaluations,
+                 p.elapsed_s);
+      std::fflush(stderr);
+      return true;
+    };
+  }
+  const TuneResult result = tune(arch, goals, options, spec.goal_context);
+  if (progress) fmt::print(stderr, "\n");
+  const TuneSummary& s = result.summary;
+
+  arch.set_parameter_values(result.parameters);
+  // The report is the analysis of the gains as written, by the same code
+  // path `analyze --gains` takes: it reproduces these numbers exactly.
+  const GoalEvaluation e = evaluate_spec_goals(spec, arch, goals);
+  write_file_atomically(gains_path, format_gains_file(tuned_gains_file(spec, arch, options, e)));
+
+  const std::string verdict =
+      fmt::format("Final: {}, {} evaluations, {:.2f} s", soft_hard_text(e.soft, e.hard, e.feasible),
+                  s.evaluations, s.total_time_s);
+  if (c.json) {
+    const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
+    Json j = analysis_json(spec, arch, a);
+    add_goals_json(e, j);
+    j["time_s"] = s.total_time_s;
+    j["evaluations"] = s.evaluations;
+    j["iterations"] = s.iterations;
+    j["starts"] = static_cast<int>(s.starts.size());
+    j["best_start"] = s.best_start;
+    j["seed"] = s.seed;
+    j["threads"] = s.threads;
+    j["backend"] = to_string(s.backend);
+    j["termination"] = to_string(s.termination);
+    j["message"] = s.message;
+    j["gains_file"] = gains_path;
+    write_file_atomically("-", j.dump(2) + "\n");
+  } else {
+    std::string out = verdict + "\n";
+    out += fmt::format("  best of {} starts: start {} ({}), seed {}, {} threads, backend {}\n",
+                       s.starts.size(), s.best_start, to_string(s.starts[s.best_start].termination),
+                       s.seed, s.threads,
+                       s.backend == TuneBackend::kNlopt
+                           ? fmt::format("nlopt {}", to_string(s.nlopt_algorithm))
+                           : std::string(to_string(s.backend)));
+    if (!s.message.empty()) out += fmt::format("  {}\n", s.message);
+    out += "\nGoals at the tuned gains (value <= 1 meets a goal)\n";
+    out += goals_table(e);
+    out += fmt::format("\nGains written to {}\n", gains_path);
+    write_file_atomically("-", out);
+  }
+  if (!e.feasible) {
+    // The gains are written (they are the closest the tuner came), but the
+    // run failed its purpose: say so in the exit code.
+    throw NumericalError(fmt::format("tune: hard goals not met: {}", s.message));
+  }
+}
+
+}  // namespace
+
+void register_tune_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "tune", "Tune the spec's gains: every hard goal met on every model, soft goals minimised");
+  auto c = std::make_shared<TuneCommandOptions>();
+  cmd->add_option("SPEC", c->spec, "Tuning spec (YAML)")->required();
+  cmd->add_option("-o,--output", c->output,
+                  "Gains file to write (atomically; default <spec name>.gains.yaml here)");
+  CLI::Option* starts = cmd->add_option("--starts", c->starts, "Number of starts (start 0: the spec's start values)");
+  CLI::Option* seed = cmd->add_option("--seed", c->seed, "Seed of the random starts");
+  cmd->add_option("--backend", c->backend, "Solver: nlopt or ipopt");
+  cmd->add_option("--algorithm", c->algorithm, "NLopt algorithm: slsqp or ccsaq");
+  CLI::Option* threads = cmd->add_option("--threads", c->threads, "Worker threads (0: every core); never changes the result");
+  CLI::Option* max_time = cmd->add_option("--max-time", c->max_time_s,
+                  "Wall-time limit per start (s); a limit that fires makes the result machine-dependent");
+  cmd->add_flag("--json", c->json, "Machine-readable report (the analyze JSON plus the goals)");
+  cmd->add_flag("--quiet", c->quiet, "No progress on the terminal");
+  cmd->callback([=] {
+    c->has_starts = starts->count() > 0;
+    c->has_seed = seed->count() > 0;
+    c->has_threads = threads->count() > 0;
+    c->has_max_time = max_time->count() > 0;
+    run_tune(*c);
+  });
+}
+
+}  // namespace aerotune::cli

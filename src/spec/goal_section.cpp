@@ -1,0 +1,252 @@
+// The spec's `goals:` list: one entry per goal, `kind:` selecting the
+// config type (goals/goal_factory.hpp), every other key that kind's fields.
+// Schema and examples: docs/spec-format.md.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+#include "aerotune/error.hpp"
+#include "aerotune/suggest.hpp"
+#include "spec/tuning_spec_sections.hpp"
+
+namespace aerotune::spec {
+
+namespace {
+
+const std::vector<std::string> kCommonKeys = {"kind", "name", "hard", "models"};
+
+std::vector<std::string> with_common(std::vector<std::string> keys) {
+  keys.insert(keys.begin(), kCommonKeys.begin(), kCommonKeys.end());
+  return keys;
+}
+
+std::vector<std::string> string_list(const YamlNode& g, const std::string& key) {
+  auto n = g.optional(key);
+  if (!n) return {};
+  // A single name is accepted where a list is expected ("points: dlat").
+  if (n->is_scalar()) return {n->as_string()};
+  return n->as_string_vector();
+}
+
+int positive_int(const YamlNode& g, const std::string& key, int fallback) {
+  const long long v = g.get_int(key, fallback);
+  if (v < 1 || v > 1000) g.required(key).fail("must be an integer in [1, 1000]");
+  return static_cast<int>(v);
+}
+
+GoalCommon parse_common(const YamlNode& g, bool default_hard) {
+  GoalCommon c;
+  c.hard = g.get_bool("hard", default_hard);
+  c.name = g.get_string("name", "");
+  c.models = string_list(g, "models");
+  c.context = g.where();
+  return c;
+}
+
+MarginsGoalConfig parse_margins(const YamlNode& g) {
+  g.check_keys(with_common({"points", "gain_margin_db", "phase_margin_deg", "method", "peaks"}));
+  MarginsGoalConfig c;
+  c.common = parse_common(g, true);
+  c.points = string_list(g, "points");
+  c.gain_margin_db = g.get_finite_double("gain_margin_db", c.gain_margin_db);
+  c.phase_margin_deg = g.get_finite_double("phase_margin_deg", c.phase_margin_deg);
+  if (auto m = g.optional("method")) {
+    const std::string method = m->as_string();
+    if (method == "disk") {
+      c.method = MarginsMethod::kDisk;
+    } else if (method == "classical") {
+      c.method = MarginsMethod::kClassical;
+    } else {
+      m->fail(fmt::format("unknown method '{}'{} (disk or classical)", method,
+                          did_you_mean(method, {"disk", "classical"})));
+    }
+  }
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+SensitivityGoalConfig parse_sensitivity(const YamlNode& g) {
+  g.check_keys(
+      with_common({"points", "bound", "peak_db", "low_db", "low_frequency_hz", "peaks"}));
+  SensitivityGoalConfig c;
+  c.common = parse_common(g, true);
+  c.points = string_list(g, "points");
+  if (auto b = g.optional("bound")) {
+    for (const char* k : {"peak_db", "low_db", "low_frequency_hz"}) {
+      if (g.has(k)) g.required(k).fail("give either bound (the points) or the short form, not both");
+    }
+    const Eigen::MatrixXd m = b->as_matrix(-1, 2);
+    if (m.rows() == 0) b->fail("needs at least one [frequency_hz, gain_db] point");
+    for (int i = 0; i < m.rows(); ++i) c.profile.push_back({m(i, 0), m(i, 1)});
+  } else {
+    c.peak_db = g.get_finite_double("peak_db", c.peak_db);
+    const bool has_low = g.has("low_db"), has_f = g.has("low_frequency_hz");
+    if (has_low != has_f) {
+      g.required(has_low ? "low_db" : "low_frequency_hz")
+          .fail("low_db and low_frequency_hz go together (|S| <= low_db at and below low_frequency_hz)");
+    }
+    if (has_low) {
+      c.low_db = g.required("low_db").as_finite_double();
+      c.low_frequency_hz = g.required("low_frequency_hz").as_finite_double();
+    }
+  }
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+GainGoalConfig parse_gain(const YamlNode& g) {
+  g.check_keys(with_common({"pairs", "loops", "bound_db", "peaks"}));
+  GainGoalConfig c;
+  c.common = parse_common(g, true);
+  if (auto p = g.optional("pairs")) {
+    for (const YamlNode& e : p->elements()) {
+      e.check_keys({"from", "to"});
+      c.pairs.push_back({e.required("from").as_string(), e.required("to").as_string()});
+    }
+  }
+  c.loops = string_list(g, "loops");
+  if (!c.pairs.empty() && !c.loops.empty()) {
+    g.required("loops").fail("give either pairs or loops, not both");
+  }
+  c.bound_db = g.required("bound_db").as_finite_double();
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+FeedforwardAuthorityGoalConfig parse_feedforward_authority(const YamlNode& g,
+                                                           const TuningSpec& spec) {
+  g.check_keys(with_common({"loops", "step_size", "fraction", "actuator_range", "horizon_s",
+                            "include_final_value", "peaks"}));
+  FeedforwardAuthorityGoalConfig c;
+  c.common = parse_common(g, true);
+  c.loops = string_list(g, "loops");
+  c.step_size = g.get_finite_double("step_size", c.step_size);
+  c.fraction = g.get_finite_double("fraction", c.fraction);
+  // The template's actuator range unless the goal gives its own.
+  if (spec.template_table) {
+    c.actuator_lower = spec.template_table->actuator_lower;
+    c.actuator_upper = spec.template_table->actuator_upper;
+  }
+  if (auto r = g.optional("actuator_range")) {
+    const std::vector<double> range = r->as_finite_double_vector();
+    if (range.size() != 2) r->fail("expected [lower, upper]");
+    c.actuator_lower = range[0];
+    c.actuator_upper = range[1];
+  }
+  c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
+  c.include_final_value = g.get_bool("include_final_value", c.include_final_value);
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+StepTrackingGoalConfig parse_step_tracking(const YamlNode& g) {
+  g.check_keys(with_common({"loops", "horizon_s", "target_gap"}));
+  StepTrackingGoalConfig c;
+  c.common = parse_common(g, false);
+  c.loops = string_list(g, "loops");
+  c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
+  c.target_gap = g.get_finite_double("target_gap", c.target_gap);
+  return c;
+}
+
+PolesGoalConfig parse_poles(const YamlNode& g) {
+  g.check_keys(with_common({"min_decay", "min_damping", "max_frequency_hz", "decay_scale", "poles"}));
+  PolesGoalConfig c;
+  c.common = parse_common(g, true);
+  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
+  c.min_damping = g.get_finite_double("min_damping", c.min_damping);
+  if (g.has("max_frequency_hz")) {
+    c.max_frequency_rad_s = 2.0 * M_PI * g.required("max_frequency_hz").as_finite_double();
+  }
+  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
+  c.poles = positive_int(g, "poles", c.poles);
+  return c;
+}
+
+StabilityGoalConfig parse_stability(const YamlNode& g) {
+  g.check_keys(with_common({"min_decay", "decay_scale", "poles"}));
+  StabilityGoalConfig c;
+  c.common = parse_common(g, true);
+  if (!c.common.hard) g.required("hard").fail("the stability goal is always hard");
+  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
+  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
+  c.poles = positive_int(g, "poles", c.poles);
+  return c;
+}
+
+GoalConfig parse_goal(const YamlNode& g, const TuningSpec& spec) {
+  g.expect_map();
+  const YamlNode kind_node = g.required("kind");
+  const std::string kind = kind_node.as_string();
+  const auto& kinds = goal_kinds();
+  if (kind == kinds[0]) return parse_margins(g);
+  if (kind == kinds[1]) return parse_sensitivity(g);
+  if (kind == kinds[2]) return parse_gain(g);
+  if (kind == kinds[3]) return parse_feedforward_authority(g, spec);
+  if (kind == kinds[4]) return parse_step_tracking(g);
+  if (kind == kinds[5]) return parse_poles(g);
+  if (kind == kinds[6]) return parse_stability(g);
+  kind_node.fail(fmt::format("unknown goal kind '{}'{}", kind, did_you_mean(kind, kinds)));
+}
+
+GoalCommon& common_of(GoalConfig& config) {
+  return std::visit([](auto& c) -> GoalCommon& { return c.common; }, config);
+}
+
+}  // namespace
+
+void parse_goal_section(const YamlNode& root, TuningSpec& spec) {
+  spec.goals.clear();
+  std::set<std::string> names;
+  bool has_stability = false;
+  if (auto goals = root.optional("goals")) {
+    goals->expect_sequence();
+    // Explicit names first, so a default name never takes one given later.
+    for (const YamlNode& g : goals->elements()) {
+      if (g.is_map() && g.has("name")) {
+        const std::string name = g.required("name").as_string();
+        if (name.empty()) g.required("name").fail("a goal name must not be empty");
+        if (!names.insert(name).second) {
+          g.required("name").fail(fmt::format("goal name '{}' used twice", name));
+        }
+      }
+    }
+    for (const YamlNode& g : goals->elements()) {
+      GoalConfig config = parse_goal(g, spec);
+      GoalCommon& common = common_of(config);
+      if (common.name.empty()) {
+        // The kind, numbered from the second one of a kind on.
+        const std::string kind = goal_kind(config);
+        std::string name = kind;
+        for (int k = 2; names.count(name) > 0; ++k) name = fmt::format("{}-{}", kind, k);
+        names.insert(name);
+        common.name = name;
+      }
+      has_stability = has_stability || std::holds_alternative<StabilityGoalConfig>(config);
+      spec.goals.push_back(std::move(config));
+    }
+  }
+  // The implicit hard goal: every model's closed loop stable (with the
+  // default minimum decay) unless the spec configures it.
+  if (!has_stability) {
+    StabilityGoalConfig implicit;
+    implicit.common.name = names.count("stability") ? "stability-implicit" : "stability";
+    implicit.common.context = root.where() + " (implicit stability goal)";
+    spec.goals.push_back(implicit);
+  }
+}
+
+}  // namespace aerotune::spec
+
+namespace aerotune {
+
+std::vector<std::unique_ptr<Goal>> make_spec_goals(const TuningSpec& spec,
+                                                   const Architecture& architecture) {
+  std::vector<std::unique_ptr<Goal>> goals;
+  goals.reserve(spec.goals.size());
+  for (const GoalConfig& config : spec.goals) goals.push_back(make_goal(config, architecture));
+  return goals;
+}
+
+}  // namespace aerotune

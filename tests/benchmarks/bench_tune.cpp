@@ -1,0 +1,90 @@
+// The reference tune (../shared/reference/tuning-problem.md, "The reference
+// spec, exactly"): specs/r50-inner-loop.yaml as `aerotune tune` reads it
+// (start values, bounds, the reference goals), tuned
+// with one start on one thread and with N starts on every thread.
+// Counters: the result (soft, hard, feasible) and the work (evaluations,
+// iterations) per tune.
+//
+//   bench_tune --benchmark_filter=OneStart   # the "< 0.1 s per start" target
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/tune/tune.hpp"
+
+namespace aerotune {
+namespace {
+
+struct ReferenceProblem {
+  TuningSpec spec;
+  Architecture architecture;
+  std::vector<std::unique_ptr<Goal>> goals;  // the spec's: what `aerotune tune` solves
+
+  ReferenceProblem()
+      : spec(load_tuning_spec(std::string(AEROTUNE_SOURCE_DIR) + "/specs/r50-inner-loop.yaml")),
+        architecture(build_architecture(spec)),
+        goals(make_spec_goals(spec, architecture)) {}
+};
+
+const ReferenceProblem& reference() {
+  static const ReferenceProblem problem;
+  return problem;
+}
+
+void run(benchmark::State& state, const TuneOptions& options) {
+  const ReferenceProblem& p = reference();
+  TuneSummary last;
+  for (auto _ : state) {
+    TuneResult r = tune(p.architecture, p.goals, options, p.spec.goal_context);
+    last = r.summary;
+    benchmark::DoNotOptimize(r.tunable_values.data());
+  }
+  state.counters["soft"] = last.soft;
+  state.counters["hard"] = last.hard;
+  state.counters["feasible"] = last.feasible ? 1 : 0;
+  state.counters["evaluations"] = last.evaluations;
+  state.counters["gradient_evals"] = last.gradient_evaluations;
+  state.counters["iterations"] = last.iterations;
+  state.counters["threads"] = last.threads;
+  state.SetLabel(std::string(to_string(last.termination)));
+  // AEROTUNE_BENCH_REPORT=1: the full report of the last tune on stderr.
+  if (std::getenv("AEROTUNE_BENCH_REPORT") != nullptr) std::cerr << last.FullReport();
+}
+
+// range(0): 0 NLopt SLSQP, 1 Ipopt.
+TuneBackend backend_of(int64_t code) { return code == 1 ? TuneBackend::kIpopt : TuneBackend::kNlopt; }
+
+void BM_ReferenceTuneOneStart(benchmark::State& state) {
+  TuneOptions options = reference().spec.tuning;
+  options.backend = backend_of(state.range(0));
+  options.starts = 1;
+  options.threads = 1;
+  run(state, options);
+}
+BENCHMARK(BM_ReferenceTuneOneStart)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// range(0): backend; range(1): starts N, on every hardware thread.
+void BM_ReferenceTuneAllThreads(benchmark::State& state) {
+  TuneOptions options = reference().spec.tuning;
+  options.backend = backend_of(state.range(0));
+  options.starts = static_cast<int>(state.range(1));
+  options.threads = 0;
+  options.seed = 1;
+  run(state, options);
+}
+BENCHMARK(BM_ReferenceTuneAllThreads)
+    ->Args({0, 8})
+    ->Args({1, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace aerotune
+
+BENCHMARK_MAIN();

@@ -1,0 +1,153 @@
+// aerotune tune, run as a user would, on a one-axis spec around a
+// first-order plant (tests/fixtures/tune/heave-only.yaml) that tunes in a
+// fraction of a second: the JSON contract, the gains file that `analyze`
+// reproduces exactly, determinism across thread counts, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_cli.hpp"
+
+namespace aerotune::test {
+namespace {
+
+const std::string kSpec = "tests/fixtures/tune/heave-only.yaml";
+
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// The `parameters:` section of a gains file (the provenance holds a time).
+std::string parameters_of(const std::string& gains_text) {
+  const auto pos = gains_text.find("\nparameters:");
+  return pos == std::string::npos ? std::string() : gains_text.substr(pos);
+}
+
+TEST(TuneCommand, JsonReportsEveryGoalAndAnalyzeReproducesIt) {
+  const std::string gains = temp_path(".gains.yaml");
+  const CliResult r = run_cli({"tune", kSpec, "-o", gains, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"goals", "soft", "hard", "feasible", "time_s", "evaluations", "models",
+                          "loops", "steps", "parameters"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["feasible"].get<bool>());
+  EXPECT_LE(j["hard"].get<double>(), 1.0);
+  EXPECT_GT(j["evaluations"].get<int>(), 2);
+  EXPECT_GT(j["time_s"].get<double>(), 0.0);
+  // 4 goals + the implicit stability goal, on 2 models each.
+  ASSERT_EQ(j["goals"].size(), 10u);
+  double soft = 0.0, hard = 0.0;
+  for (const auto& g : j["goals"]) {
+    for (const char* key : {"name", "kind", "model", "hard", "value"}) {
+      EXPECT_TRUE(g.contains(key)) << key;
+    }
+    const double v = g["value"].get<double>();
+    if (g["hard"].get<bool>()) {
+      hard = std::max(hard, v);
+      EXPECT_LE(v, 1.0) << g["name"] << " " << g["model"];
+    } else {
+      soft = std::max(soft, v);
+    }
+  }
+  EXPECT_EQ(soft, j["soft"].get<double>());
+  EXPECT_EQ(hard, j["hard"].get<double>());
+  // The tracking gap improved on the start point's.
+  const CliResult start = run_cli({"analyze", kSpec, "--json"});
+  ASSERT_EQ(start.exit_code, 0) << start.err;
+  EXPECT_LT(j["soft"].get<double>(), nlohmann::json::parse(start.out)["soft"].get<double>());
+
+  // analyze of the written gains: the same goal values, bit for bit, and the
+  // same margins.
+  ASSERT_TRUE(exists(gains));
+  const CliResult a = run_cli({"analyze", kSpec, "--gains", gains, "--json"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto ja = nlohmann::json::parse(a.out);
+  ASSERT_EQ(ja["goals"].size(), j["goals"].size());
+  for (std::size_t i = 0; i < j["goals"].size(); ++i) {
+    EXPECT_EQ(ja["goals"][i]["name"], j["goals"][i]["name"]);
+    EXPECT_EQ(ja["goals"][i]["value"].get<double>(), j["goals"][i]["value"].get<double>()) << i;
+  }
+  EXPECT_EQ(ja["loops"], j["loops"]);
+  EXPECT_EQ(ja["parameters"], j["parameters"]);
+  std::remove(gains.c_str());
+}
+
+TEST(TuneCommand, TextVerdictAndGoalTable) {
+  const std::string gains = temp_path(".gains.yaml");
+  const CliResult r = run_cli({"tune", kSpec, "-o", gains, "--starts", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0].rfind("Final: soft ", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find("(feasible)"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find(" evaluations, "), std::string::npos) << lines[0];
+  EXPECT_NE(r.out.find("margins"), std::string::npos);
+  EXPECT_NE(r.out.find("pass"), std::string::npos);
+  EXPECT_EQ(r.out.find("FAIL"), std::string::npos);
+  EXPECT_EQ(r.err.find("start 1 of"), std::string::npos) << "progress only on a terminal";
+  const std::string text = read_text_file(gains);
+  for (const char* key : {"spec_hash: \"fnv1a64:", "seed: 3", "feasible: true", "heave.kP:",
+                          "heave: {wn_hz: 0.8"}) {
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+  }
+  std::remove(gains.c_str());
+}
+
+TEST(TuneCommand, SameSeedSameGainsOnAnyThreadCount) {
+  const std::string g1 = temp_path(".gains.yaml"), g2 = temp_path(".gains.yaml");
+  const CliResult r1 = run_cli({"tune", kSpec, "-o", g1, "--starts", "3", "--seed", "11",
+                                "--threads", "1", "--quiet"});
+  const CliResult r2 = run_cli({"tune", kSpec, "-o", g2, "--starts", "3", "--seed", "11",
+                                "--threads", "3", "--quiet"});
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const std::string p1 = parameters_of(read_text_file(g1));
+  EXPECT_FALSE(p1.empty());
+  EXPECT_EQ(p1, parameters_of(read_text_file(g2)));
+  std::remove(g1.c_str());
+  std::remove(g2.c_str());
+}
+
+TEST(TuneCommand, UnreachableHardGoalIsExitOneAndNamesIt) {
+  // |S| <= -3 dB at every frequency: impossible (the loop gain falls off
+  // towards Nyquist, where |S| -> 1).
+  std::string spec = read_text_file(std::string(AEROTUNE_SOURCE_DIR) + "/" + kSpec);
+  spec.replace(spec.find("peak_db: 5"), 10, "peak_db: -3");
+  const std::string path = std::string(AEROTUNE_SOURCE_DIR) + "/tests/fixtures/tune/.impossible.yaml";
+  std::ofstream(path) << spec;
+  const std::string gains = temp_path(".gains.yaml");
+  const CliResult r = run_cli({"tune", path, "-o", gains, "--starts", "1"});
+  std::remove(path.c_str());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("hard goals not met"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("goal 'sensitivity'"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("(infeasible)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
+  // The closest design is still written, marked as such.
+  EXPECT_NE(read_text_file(gains).find("feasible: false"), std::string::npos);
+  std::remove(gains.c_str());
+}
+
+TEST(TuneCommand, BadInputIsExitTwoAndWritesNothing) {
+  const std::string gains = temp_path(".gains.yaml");
+  CliResult r = run_cli({"tune", kSpec, "-o", gains, "--backend", "ipot"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("did you mean 'ipopt'"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(gains));
+  r = run_cli({"tune", kSpec, "-o", gains, "--starts", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("starts >= 1"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(gains));
+  r = run_cli({"tune", "tests/fixtures/tune/no-such-spec.yaml", "-o", gains});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no-such-spec.yaml"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(gains));
+  // An output directory that does not exist: refused before the tune runs.
+  r = run_cli({"tune", kSpec, "-o", "/nonexistent-dir/g.yaml", "--starts", "1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent-dir/g.yaml"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace aerotune::test

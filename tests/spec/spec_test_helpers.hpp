@@ -1,0 +1,35 @@
+// Shared by the spec tests: paths in the source tree, whole-file reads, and
+// the message of an expected InputError.
+#pragma once
+
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+
+#include "aerotune/error.hpp"
+
+namespace aerotune::testing {
+
+inline std::string source(const std::string& rel) {
+  return std::string(AEROTUNE_SOURCE_DIR) + "/" + rel;
+}
+
+inline std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The InputError's message, or "(no error)".
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace aerotune::testing
