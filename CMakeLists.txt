@@ -45,6 +45,7 @@ aerotune_module(ident DEPS aerotune_lti fmt::fmt)
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
 aerotune_module(export DEPS aerotune_sim aerotune_spec fmt::fmt)
+aerotune_module(sweep DEPS aerotune_tune aerotune_spec aerotune_sim fmt::fmt)
 
 file(GLOB AEROTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(aerotune ${AEROTUNE_CLI_SOURCES})

@@ -77,7 +77,12 @@ std::vector<ParameterOverride> for_block(const CascadedAxis& axis,
     for (auto& d : defaults) {
       if (d.name != o.name) continue;
       if (o.value) d.value = o.value;
-      if (o.tunable) d.tunable = o.tunable;
+      if (o.tunable) {
+        d.tunable = o.tunable;
+        // A gain the spec fixes drops the template's default bounds (bounds
+        // given with it are still an error, reported by the block).
+        if (!*o.tunable) d.lower = d.upper = std::nullopt;
+      }
       if (o.lower) d.lower = o.lower;
       if (o.upper) d.upper = o.upper;
       if (!o.unit.empty()) d.unit = o.unit;

@@ -42,13 +42,18 @@ ParameterOverride parse_parameter(const std::string& name, const YamlNode& node)
   ParameterOverride o;
   o.name = name;
   o.context = node.where();
+  // A bare number or `value:` fixes the parameter; `start:` tunes it.
   if (node.is_scalar()) {
     o.value = node.as_finite_double();
+    o.tunable = false;
     return o;
   }
   node.check_keys({"value", "start", "tunable", "lower", "upper", "unit"});
   if (node.has("value") && node.has("start")) node.fail("give 'value' or 'start', not both");
-  if (auto v = node.optional("value")) o.value = v->as_finite_double();
+  if (auto v = node.optional("value")) {
+    o.value = v->as_finite_double();
+    o.tunable = false;
+  }
   if (auto v = node.optional("start")) {
     o.value = v->as_finite_double();
     o.tunable = true;

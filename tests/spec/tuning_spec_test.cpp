@@ -154,3 +154,38 @@ TEST(GainsFile, RoundTripsExactlyAndAppliesAllOrNothing) {
 
 }  // namespace
 }  // namespace aerotune
+
+namespace aerotune {
+namespace {
+
+// A bare number or `value:` fixes a template gain (dropping the template's
+// default bounds); `start:` tunes it.
+TEST(TuningSpec, TemplateGainsFixedByValue) {
+  std::string text = testing::read(testing::source("specs/r50-inner-loop.yaml"));
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  replace("kP: {start: 0.3, lower: 0, upper: 10}", "kP: 0.3");
+  replace("kI: {start: 0.2, lower: 0, upper: 10}", "kI: {value: 0.2}");
+  replace("kD: {start: 0.06, lower: 0, upper: 5}", "kD: {start: 0.06, tunable: false}");
+  const TuningSpec s = parse_tuning_spec(text, testing::source("specs/x.yaml"));
+  const Architecture arch = build_architecture(s);
+  EXPECT_EQ(arch.tunable_parameters().size(), 20u);
+  for (const char* name : {"roll.kP", "roll.kI", "roll.kD"}) {
+    const Parameter& p = arch.parameter(arch.parameter_index(name));
+    EXPECT_FALSE(p.tunable) << name;
+  }
+  EXPECT_EQ(arch.parameter(arch.parameter_index("roll.kP")).value, 0.3);
+  EXPECT_TRUE(arch.parameter(arch.parameter_index("pitch.kP")).tunable);
+  // Bounds on a fixed gain are still an error, at its line.
+  text = testing::read(testing::source("specs/r50-inner-loop.yaml"));
+  replace("kP: {start: 0.3, lower: 0, upper: 10}", "kP: {value: 0.3, lower: 0, upper: 10}");
+  EXPECT_NE(testing::error_of([&] { parse_tuning_spec(text, testing::source("specs/x.yaml")); })
+                .find("architecture.axes.roll.gains.kP"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aerotune
