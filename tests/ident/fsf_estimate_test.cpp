@@ -10,6 +10,7 @@
 #include "aerotune/error.hpp"
 #include "aerotune/ident/fsf_regressors.hpp"
 #include "aerotune/ident/relay.hpp"
+#include "ident/coverage_check.hpp"
 #include "ident/test_systems.hpp"
 
 namespace aerotune {
@@ -120,51 +121,11 @@ TEST(FsfEstimate, DiscardTransientHandlesARecordNotStartedFromRest) {
   EXPECT_GT((wrong.step - cumsum(g, n_settle)).cwiseAbs().maxCoeff(), 1e-3);
 }
 
-// One simulated experiment on a known loop and its estimate.
-struct Scenario {
-  const char* name;
-  StateSpace sys;
-  int settling_samples;
-  int num_frequencies;
-  double d;
-  double eps;
-};
-
-struct Outcome {
-  int inside = 0;      // samples with |g_m - truth_m| <= 2 sigma_m
-  int samples = 0;
-  double sq_error = 0.0;
-  int ols_inside = 0;
-  double ols_sq_error = 0.0;
-};
-
-void run_scenario(const Scenario& s, double noise_std, double dist_std, double dist_pole,
-                  std::uint64_t seed, Outcome& out) {
-  RelayOptions ro;
-  ro.amplitude = s.d;
-  ro.hysteresis = s.eps;
-  ro.noise_std = noise_std;
-  ro.disturbance_std = dist_std;
-  ro.disturbance_pole = dist_pole;
-  ro.seed = seed;
-  const RelayExperiment e = run_relay_experiment(s.sys, {}, ro);
-  FsfOptions o;
-  o.settling_samples = s.settling_samples;
-  o.num_frequencies = s.num_frequencies;
-  o.sample_time = kDt;
-  const FsfEstimate est = estimate_step_response(e.u, e.y, o);
-  const Eigen::VectorXd truth = test::true_step(s.sys, s.settling_samples);
-  Eigen::VectorXd ols_step, ols_sigma;
-  fsf_step_from_parameters(est.gls.ols_theta, est.gls.ols_covariance, s.settling_samples,
-                           s.settling_samples, &ols_step, &ols_sigma);
-  for (int m = 0; m < s.settling_samples; ++m) {
-    out.inside += std::abs(est.step(m) - truth(m)) <= 2.0 * est.sigma(m);
-    out.ols_inside += std::abs(ols_step(m) - truth(m)) <= 2.0 * ols_sigma(m);
-  }
-  out.samples += s.settling_samples;
-  out.sq_error += (est.step - truth).squaredNorm();
-  out.ols_sq_error += (ols_step - truth).squaredNorm();
-}
+using test::check_coverage;
+using test::kSeeds;
+using test::Outcome;
+using test::run_scenario;
+using test::Scenario;
 
 // The three loops of the done-when: first order (tau 0.5 s), second order
 // with 25 % overshoot (wn 5 rad/s, zeta 0.4), the R-50 roll loop. N covers
@@ -175,28 +136,6 @@ std::vector<Scenario> scenarios() {
   return {{"first order", test::first_order(kDt, 0.5), 400, 61, 0.3, 0.15},
           {"second order", test::second_order(kDt, 5.0, 0.4), 300, 41, 0.3, 0.1},
           {"R-50 roll loop", test::r50_roll_loop(kDt), 600, 81, 0.5, 0.1}};
-}
-
-constexpr int kSeeds = 6;
-
-// Coverage is pooled over kSeeds fixed seeds: the errors of g_m are strongly
-// correlated across m, so one record is nearly one draw; pooling makes the
-// figure a property of the method rather than of one noise realisation.
-void check_coverage(const Scenario& s, double noise_std, double dist_std, double dist_pole,
-                    double rms_limit) {
-  Outcome o;
-  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed)
-    run_scenario(s, noise_std, dist_std, dist_pole, seed, o);
-  const double coverage = 100.0 * o.inside / o.samples;
-  const double rms = std::sqrt(o.sq_error / o.samples);
-  const std::string figures = fmt::format(
-      "{}: GLS within +-2 sigma at {:.1f} % of {} samples, rms error {:.4f} (limit {}); OLS "
-      "{:.1f} %, rms {:.4f}",
-      s.name, coverage, o.samples, rms, rms_limit, 100.0 * o.ols_inside / o.samples,
-      std::sqrt(o.ols_sq_error / o.samples));
-  EXPECT_GE(coverage, 90.0) << figures;
-  EXPECT_LT(rms, rms_limit) << figures;
-  std::printf("%s\n", figures.c_str());
 }
 
 // White measurement noise, std 0.01 (relay amplitude 0.3-0.5).
