@@ -26,8 +26,8 @@ const LoopSpec& find_axis(const Diagram& diagram, const std::string& axis) {
     axes.push_back(l.name);
   }
   if (axis.empty()) {
-    throw InputError(fmt::format("--axis is required with a tuning spec (axes: {})",
-                                 fmt::join(axes, ", ")));
+    throw InputError(
+        fmt::format("--axis is required with a tuning spec (axes: {})", fmt::join(axes, ", ")));
   }
   throw InputError(fmt::format("--axis '{}': the spec has no such axis{} (axes: {})", axis,
                                did_you_mean(axis, axes), fmt::join(axes, ", ")));

@@ -31,8 +31,8 @@ struct SpecLoop {
   std::string spec_name;
   std::string model_name;
   std::string axis;
-  std::string command;     // input 0 of `system`
-  std::string controlled;  // output 0 of `system`
+  std::string command;        // input 0 of `system`
+  std::string controlled;     // output 0 of `system`
   bool start_values = false;  // no gains file: the spec's start values
   // Discrete (the controller's sample time): inputs command then
   // extra_inputs, output the controlled variable.

@@ -144,11 +144,11 @@ void expect_prediction(const nlohmann::json& report, std::size_t segments, doubl
     ASSERT_TRUE(s["predicted"].is_object()) << s.dump();
     const double w = s["observed"]["frequency_rad_s"], wp = s["predicted"]["frequency_rad_s"];
     const double a = s["observed"]["amplitude"], ap = s["predicted"]["amplitude"];
-    const std::string figures =
-        fmt::format("{} {}-{} s: observed {:.4f} rad/s amplitude {:.4f}; predicted {:.4f} rad/s "
-                    "amplitude {:.4f}",
-                    s["path"].get<std::string>(), s["start_s"].get<double>(),
-                    s["end_s"].get<double>(), w, a, wp, ap);
+    const std::string figures = fmt::format(
+        "{} {}-{} s: observed {:.4f} rad/s amplitude {:.4f}; predicted {:.4f} rad/s "
+        "amplitude {:.4f}",
+        s["path"].get<std::string>(), s["start_s"].get<double>(), s["end_s"].get<double>(), w, a,
+        wp, ap);
     EXPECT_NEAR(w / wp, 1.0, freq_tol) << figures;
     EXPECT_NEAR(a / ap, 1.0, amp_tol) << figures;
     std::printf("%s\n", figures.c_str());
@@ -299,9 +299,8 @@ TEST(IdentCommand, FsfEstimateCoversTheDesignedSpecLoop) {
   // Seed 1 gives 99.2 % and rms 0.024; over seeds 1-20, 19 records reach
   // >= 97.5 % and one 86.8 % (the errors of g_m are correlated across m,
   // so a record is nearly one draw), rms 0.002-0.024.
-  const std::string figures =
-      fmt::format("within +-2 sigma of the design at {:.1f} % of 400 samples, rms {:.4f}",
-                  coverage, rms);
+  const std::string figures = fmt::format(
+      "within +-2 sigma of the design at {:.1f} % of 400 samples, rms {:.4f}", coverage, rms);
   EXPECT_GE(coverage, 90.0) << figures;
   EXPECT_LT(rms, 0.03) << figures;
   std::printf("%s\n", figures.c_str());
