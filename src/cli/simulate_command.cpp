@@ -29,6 +29,7 @@
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
+#include "cli/spec_loop.hpp"
 
 namespace aerotune::cli {
 
@@ -59,27 +60,6 @@ struct SimulateArgs {
 int index_of(const std::vector<std::string>& names, const std::string& name) {
   const auto it = std::find(names.begin(), names.end(), name);
   return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-}
-
-const LoopSpec& find_axis(const Diagram& d, const std::string& axis) {
-  std::vector<std::string> axes;
-  for (const auto& l : d.loops) {
-    if (l.name == axis) return l;
-    axes.push_back(l.name);
-  }
-  throw InputError(fmt::format("--axis '{}': the spec has no such axis{} (axes: {})", axis,
-                               did_you_mean(axis, axes), fmt::join(axes, ", ")));
-}
-
-int find_model(const Architecture& arch, const std::string& name) {
-  if (name.empty()) return 0;
-  std::vector<std::string> names;
-  for (int m = 0; m < arch.num_models(); ++m) {
-    if (arch.model_name(m) == name) return m;
-    names.push_back(arch.model_name(m));
-  }
-  throw InputError(fmt::format("--model '{}': the spec has no such model{} (models: {})", name,
-                               did_you_mean(name, names), fmt::join(names, ", ")));
 }
 
 ManoeuvreKind manoeuvre_kind(const std::string& name) {
