@@ -46,7 +46,11 @@ double step_t90(const Architecture& arch, int model, const std::string& command,
 class SweepRunner {
  public:
   SweepRunner(const TuningSpec& spec, const SweepOptions& options, const SweepProgress& progress)
-      : spec_(spec), options_(options), progress_(progress), best_(build_architecture(spec)) {
+      : spec_(spec),
+        options_(options),
+        progress_(progress),
+        best_(build_architecture(spec)),
+        warm_(best_) {
     goals_ = make_spec_goals(spec_, best_);
     for (const SpecModel& m : spec_.models) models_.push_back(m.model.system);
     resolve_axes();
@@ -130,9 +134,15 @@ class SweepRunner {
       if (!s.ok) last_reason = s.stopped_by;
       return s.ok;
     };
+    // Inward no lower than half a step above 0 on every moved axis.
+    double lowest_start = lead.start_hz;
+    for (const SweptAxis& a : axes) lowest_start = std::min(lowest_start, a.start_hz);
+    const double lowest = lead.start_hz - lowest_start + 0.5 * options_.step_hz;
+    warm_ = best_;
     double first_bad = kNaN;
-    const double good = search_limit(lead.start_hz, options_.step_hz, std::max(to, lead.start_hz),
-                                     options_.tolerance_hz, try_wn, &first_bad);
+    const double good =
+        search_limit(lead.start_hz, options_.step_hz, std::max(to, lead.start_hz),
+                     std::min(lowest, lead.start_hz), options_.tolerance_hz, try_wn, &first_bad);
     for (const SweptAxis& axis : axes) {
       SweepAxisResult r;
       r.axis = axis.name;
@@ -163,16 +173,16 @@ class SweepRunner {
     }
   }
 
-  // Moves every axis to its start + offset, re-tunes from the current best
-  // design, and checks the goals and the large step. Adopts the design when
-  // it is good.
+  // Moves every axis to its start + offset, re-tunes from the last feasible
+  // design of this axis's search (warm start), and checks the goals and the
+  // large step. Adopts the design when it is good.
   const SweepStep& try_step(const std::vector<SweptAxis>& axes, double offset,
                             const std::string& phase) {
     const Clock::time_point t0 = Clock::now();
     SweepStep s;
     s.phase = phase;
     s.wn_hz = axes.front().start_hz + offset;
-    Architecture trial = best_;
+    Architecture trial = warm_;
     Eigen::VectorXd values = trial.parameter_values();
     for (const SweptAxis& a : axes) {
       s.axes.push_back(a.name);
@@ -226,6 +236,7 @@ class SweepRunner {
       s.stopped_by = "actuator";
     }
     s.ok = s.stopped_by.empty();
+    if (s.feasible) warm_ = trial;
     if (s.ok) best_ = std::move(trial);
     s.time_s = seconds_since(t0);
     result_.steps.push_back(std::move(s));
@@ -266,6 +277,7 @@ class SweepRunner {
   const SweepOptions& options_;
   const SweepProgress& progress_;
   Architecture best_;  // the design at every swept axis's highest good wn so far
+  Architecture warm_;  // the last feasible design of the current search (warm starts)
   std::vector<std::unique_ptr<Goal>> goals_;
   std::vector<StateSpace> models_;  // the spec's models as given (continuous for the hybrid run)
   std::vector<SweptAxis> axes_;

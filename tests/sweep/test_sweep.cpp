@@ -64,6 +64,27 @@ TEST(Sweep, StopsWhereTheLargeStepSaturatesTheActuator) {
   EXPECT_TRUE(r.feasible);
 }
 
+// Started past the limit, the sweep steps inward and finds the same limit.
+TEST(Sweep, StartPastTheLimitFindsItInward) {
+  const TuningSpec spec = load_tuning_spec(source("tests/fixtures/sweep/roll-only.yaml"));
+  SweepOptions o;
+  o.from_hz = 2.0;
+  o.step_hz = 0.2;
+  o.tolerance_hz = 0.01;
+  o.simulation_s = 3.0;
+  o.tune = spec.tuning;
+  const SweepResult r = run_sweep(spec, o);
+  const double limit_hz = 2.0 * std::exp(1.0) / (30.0 * M_PI / 180.0) / (2.0 * M_PI);
+  ASSERT_EQ(r.axes.size(), 1u);
+  EXPECT_EQ(r.axes[0].stopped_by, "actuator");
+  EXPECT_LE(r.axes[0].wn_hz, limit_hz * 1.005);
+  EXPECT_GE(r.axes[0].wn_hz, limit_hz * 0.95);
+  ASSERT_GE(r.steps.size(), 3u);
+  EXPECT_EQ(r.steps[1].phase, "inward");
+  EXPECT_NEAR(r.steps[1].wn_hz, 1.8, 1e-12);
+  EXPECT_TRUE(r.feasible);
+}
+
 TEST(Sweep, UnknownAxisAndBadOptions) {
   const TuningSpec spec = load_tuning_spec(source("tests/fixtures/sweep/roll-only.yaml"));
   SweepOptions o;

@@ -5,7 +5,8 @@
 // it moves with wn), until a hard goal can no longer be met or the
 // actuators are fully used for a large step (about 30 deg) in the nonlinear
 // hybrid simulation. The bracket between the last good and the first bad wn
-// is then bisected to a tolerance. The result is the gains at the highest
+// is then bisected to a tolerance. When the spec's own wn is already past
+// the limit, the sweep steps inward instead until a wn is good. The result is the gains at the highest
 // good wn, ready for export.
 //
 // One at a time (the default): the axes are swept in turn, each with the
@@ -67,7 +68,7 @@ struct SweepStep {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
   std::vector<std::string> axes;  // the axes moved to wn (one unless together)
-  std::string phase;              // "step" or "bisect"
+  std::string phase;              // "step", "inward" (the start was already past the limit) or "bisect"
   double wn_hz = kNaN;
   double t90_reference_s = kNaN;        // t90 of the command filter's own step (first axis)
   std::vector<double> t90_by_model_s;   // achieved t90 (linear closed loop, unit step), per model
@@ -117,10 +118,13 @@ SweepResult run_sweep(const TuningSpec& spec, const SweepOptions& options,
 
 // The stopping rule on its own: from `start`, try start + k step (k = 0,
 // 1, ...) while <= to; at the first bad value bisect [last good, first bad]
-// until its width <= tolerance. `try_wn(wn, phase)` returns whether wn is
-// good. Returns the highest good wn (NaN when start is bad) and sets
-// `*first_bad` to the lowest bad wn found (NaN when none up to `to`).
-double search_limit(double start, double step, double to, double tolerance,
+// until its width <= tolerance. When `start` itself is bad, try start - k
+// step (phase "inward") down to `lowest` until one is good, then bisect the
+// same way. `try_wn(wn, phase)` returns whether wn is good; phase is
+// "step", "inward" or "bisect". Returns the highest good wn (NaN when none
+// is found) and sets `*first_bad` to the lowest bad wn above it (NaN when
+// none up to `to`).
+double search_limit(double start, double step, double to, double lowest, double tolerance,
                     const std::function<bool(double wn, const std::string& phase)>& try_wn,
                     double* first_bad);
 
