@@ -268,6 +268,26 @@ TEST(SimulateCommand, CsvCommandTable) {
   }
 }
 
+// --rate-limit NAME=R bounds the change of that actuator per sample to R Ts
+// and leaves the others free.
+TEST(SimulateCommand, RateLimitBoundsTheNamedActuator) {
+  const std::string out = temp_path(".csv");
+  const CliResult r = run_cli({"simulate", kSpec, "--axis", "roll", "--amplitude-deg", "15",
+                               "--start-s", "0", "--duration", "1", "--points-per-sample", "1",
+                               "--rate-limit", "dlat=0.1", "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Csv csv = read_csv(out);
+  std::remove(out.c_str());
+  ASSERT_EQ(csv.rows.rows(), 101);
+  const Eigen::VectorXd dlat = csv.rows.col(csv.column("dlat[1]"));
+  const double step = (dlat.tail(100) - dlat.head(100)).cwiseAbs().maxCoeff();
+  EXPECT_LE(step, 0.1 * 0.01 + 1e-15);
+  EXPECT_GE(step, 0.1 * 0.01 - 1e-12);  // the limit was active
+  // The command before the limit moves faster than the limit allows.
+  const Eigen::VectorXd cmd = csv.rows.col(csv.column("roll.u_cmd[1]"));
+  EXPECT_GT((cmd.tail(100) - cmd.head(100)).cwiseAbs().maxCoeff(), 0.1 * 0.01);
+}
+
 struct BadCase {
   std::vector<std::string> args;
   std::string message;
