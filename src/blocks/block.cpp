@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "aerotune/error.hpp"
+#include "aerotune/lti/complex_arithmetic.hpp"
 #include "suggestion.hpp"
 
 namespace aerotune {
@@ -34,6 +35,23 @@ int find_port(const Channels& ports, const std::string& port, const std::string&
 // Resizes only when the shape differs, so repeated calls do not allocate.
 void ensure_size(Eigen::MatrixXcd& m, Eigen::Index rows, Eigen::Index cols) {
   if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
+}
+
+
+// x = (zI - A)^-1 for a 1x1 or 2x2 A (x already has that shape): the
+// adjugate over the determinant.
+void small_inverse(const Eigen::MatrixXd& a, Complex z, Eigen::MatrixXcd& x) {
+  if (a.rows() == 1) {
+    x(0, 0) = complex_reciprocal(z - a(0, 0));
+    return;
+  }
+  const Complex m00 = z - a(0, 0), m11 = z - a(1, 1);
+  const double m01 = -a(0, 1), m10 = -a(1, 0);
+  const Complex inv_det = complex_reciprocal(complex_mul(m00, m11) - m01 * m10);
+  x(0, 0) = complex_mul(m11, inv_det);
+  x(0, 1) = -m01 * inv_det;
+  x(1, 0) = -m10 * inv_det;
+  x(1, 1) = complex_mul(m00, inv_det);
 }
 
 [[noreturn]] void internal_error(const std::string& message) {
@@ -239,6 +257,23 @@ bool Block::has_feedthrough() const {
 }
 
 void Block::prepare(Complex z, bool need_c_x) const {
+  const Eigen::Index n = realization_.num_states();
+  if (n == 1 || n == 2) {
+    // Closed-form inverse: the generic LU costs ~20x more than the
+    // arithmetic at this size, and most controller blocks have 1 or 2 states.
+    if (!(have_x_b_ && z == last_z_)) {
+      small_inverse(realization_.a(), z, x_);
+      x_b_.noalias() = x_.lazyProduct(b_c_);
+      last_z_ = z;
+      have_x_b_ = true;
+      have_c_x_ = false;
+    }
+    if (need_c_x && !have_c_x_) {
+      c_x_.noalias() = c_c_.lazyProduct(x_);
+      have_c_x_ = true;
+    }
+    return;
+  }
   if (!(have_x_b_ && z == last_z_)) {
     have_x_b_ = false;
     have_c_x_ = false;

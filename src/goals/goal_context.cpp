@@ -183,30 +183,36 @@ void GoalContext::ensure_frequency_union() {
 
 void GoalContext::ensure_grid() {
   ensure_frequency_union();
-  if (grid_version_ == version_) return;
+  // A channel registered since the last sweep needs its entry swept too.
+  if (grid_version_ == version_ && grid_entries_.size() == channels_.size()) return;
+  grid_entries_.clear();
+  for (const auto& c : channels_) grid_entries_.emplace_back(c->output, c->input);
   grid_values_.resize(grid_.size());
   for (std::size_t i = 0; i < grid_.size(); ++i) {
-    grid_evaluator_->evaluate(static_cast<int>(i), grid_values_[i]);
+    grid_evaluator_->evaluate_entries(static_cast<int>(i), grid_entries_, grid_values_[i]);
   }
   grid_version_ = version_;
   ++stats_.grid_sweeps;
 }
 
 std::complex<double> GoalContext::grid_value(int channel, int model, int k) {
-  const Channel& c = *channels_.at(channel);
+  channels_.at(channel);
   ensure_grid();
-  return grid_values_.at(k).at(model)(c.output, c.input);
+  if (model < 0 || model >= architecture_.num_models()) {
+    throw InputError(fmt::format("goal context: model index {} out of range", model));
+  }
+  return grid_values_.at(k)(channel, model);
 }
 
 void GoalContext::grid_values(int channel, int model, Eigen::VectorXcd& out) {
-  const Channel& c = *channels_.at(channel);
+  channels_.at(channel);
   ensure_grid();
   if (model < 0 || model >= architecture_.num_models()) {
     throw InputError(fmt::format("goal context: model index {} out of range", model));
   }
   const int n = static_cast<int>(grid_.size());
   out.resize(n);
-  for (int k = 0; k < n; ++k) out(k) = grid_values_[k][model](c.output, c.input);
+  for (int k = 0; k < n; ++k) out(k) = grid_values_[k](channel, model);
 }
 
 const std::vector<double>& GoalContext::inverse_bound_on_grid(const BoundProfile& profile) {

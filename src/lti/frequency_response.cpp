@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "aerotune/error.hpp"
+#include "aerotune/lti/complex_arithmetic.hpp"
 
 namespace aerotune {
 
@@ -18,24 +19,6 @@ constexpr double kTwoPi = 6.28318530717958647692;
 
 // |re| + |im|: a cheap magnitude that is good enough to choose a pivot (LAPACK's cabs1).
 inline double abs1(const Complex& z) { return std::abs(z.real()) + std::abs(z.imag()); }
-
-// Plain complex product and Smith's reciprocal (no overflow for large |z|):
-// std::complex's operators add C99 inf/NaN recovery (__muldc3, __divdc3)
-// that costs more than the arithmetic here, and the inputs are finite.
-inline Complex mul(const Complex& a, const Complex& b) {
-  return Complex(a.real() * b.real() - a.imag() * b.imag(),
-                 a.real() * b.imag() + a.imag() * b.real());
-}
-inline Complex reciprocal(const Complex& z) {
-  if (std::abs(z.real()) >= std::abs(z.imag())) {
-    const double r = z.imag() / z.real();
-    const double d = z.real() + z.imag() * r;
-    return Complex(1.0 / d, -r / d);
-  }
-  const double r = z.real() / z.imag();
-  const double d = z.real() * r + z.imag();
-  return Complex(r / d, -1.0 / d);
-}
 
 // The point where G is evaluated for the real frequency w: s = jw or z = exp(jw Ts).
 inline Complex frequency_point(double w_rad_s, double ts) {
@@ -94,7 +77,7 @@ void FrequencyResponseEvaluator::at_point(Complex s, Eigen::MatrixXcd& out) cons
     const Complex pivot = t(k, k);
     const Complex below = t(k, k + 1);
     if (pivot == 0.0 || below == 0.0) continue;  // a zero pivot here means below = 0 too
-    const Complex l = mul(below, reciprocal(pivot));
+    const Complex l = complex_mul(below, complex_reciprocal(pivot));
     t.col(k + 1).tail(len - 1) -= l * t.col(k).tail(len - 1);
     x.row(k + 1) -= l * x.row(k);
   }
@@ -106,12 +89,12 @@ void FrequencyResponseEvaluator::at_point(Complex s, Eigen::MatrixXcd& out) cons
       out.setConstant(Complex(std::numeric_limits<double>::infinity(), 0.0));
       return;
     }
-    const Complex inverse = reciprocal(t(k, k));
+    const Complex inverse = complex_reciprocal(t(k, k));
     const Eigen::Index tail = n - 1 - k;
     for (Eigen::Index c = 0; c < m; ++c) {
       Complex sum = x(k, c);
       if (tail > 0) sum -= t.col(k).tail(tail).cwiseProduct(x.col(c).tail(tail)).sum();
-      x(k, c) = mul(sum, inverse);
+      x(k, c) = complex_mul(sum, inverse);
     }
   }
 

@@ -19,6 +19,7 @@
 #include <complex>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aerotune/architecture/architecture.hpp"
@@ -44,6 +45,12 @@ class ClosedLoopFrequencyResponse {
   void evaluate(int k, std::vector<Eigen::MatrixXcd>& out);
   // At an arbitrary frequency (the plant is evaluated there; for refining peaks).
   void evaluate_at(double w_rad_s, std::vector<Eigen::MatrixXcd>& out);
+  // Only some entries of every model's transfer at grid point k, cheaper
+  // than evaluate() when few are needed: out(e, m) = entry (entries[e].first
+  // = output index, .second = input index) of model m. Same values as
+  // evaluate() to rounding. No allocation once `out` has its size.
+  void evaluate_entries(int k, const std::vector<std::pair<int, int>>& entries,
+                        Eigen::MatrixXcd& out);
 
   // Value and derivatives with respect to architecture parameters `params`:
   // dout[m][j] = d out[m] / d params[j]. `k` a grid index, or use the _at form.

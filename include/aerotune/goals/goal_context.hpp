@@ -231,7 +231,10 @@ class GoalContext {
   std::unique_ptr<ClosedLoopFrequencyResponse> grid_evaluator_;
   bool frequency_union_changed_ = false;
   long long grid_version_ = -1;
-  std::vector<std::vector<Eigen::MatrixXcd>> grid_values_;  // [k][model]
+  // The channels' entries of the union transfer, (output, input) per
+  // channel; the sweep evaluates only these.
+  std::vector<std::pair<int, int>> grid_entries_;
+  std::vector<Eigen::MatrixXcd> grid_values_;  // [k](channel, model)
   std::vector<Architecture> model_architectures_;
   struct GridBound {
     std::vector<BoundPoint> points;
