@@ -15,8 +15,8 @@ namespace {
 
 void check_rows(const Eigen::Ref<const Eigen::VectorXd>& t, Eigen::Index rows, const char* what) {
   if (rows != t.size()) {
-    throw InputError(fmt::format("simulation metrics: {} has {} rows for {} times", what, rows,
-                                 t.size()));
+    throw InputError(
+        fmt::format("simulation metrics: {} has {} rows for {} times", what, rows, t.size()));
   }
 }
 
@@ -78,9 +78,9 @@ ActuatorUse actuator_use(const Eigen::Ref<const Eigen::VectorXd>& t,
   check_rows(t, applied.size(), "the applied actuator");
   check_rows(t, command.size(), "the actuator command");
   if (!(lower < upper) || !std::isfinite(lower) || !std::isfinite(upper)) {
-    throw InputError(fmt::format(
-        "simulation metrics: actuator range [{}, {}] must be finite with lower < upper", lower,
-        upper));
+    throw InputError(
+        fmt::format("simulation metrics: actuator range [{}, {}] must be finite with lower < upper",
+                    lower, upper));
   }
   ActuatorUse u;
   if (t.size() == 0) return u;
@@ -120,8 +120,8 @@ SimulationMetrics simulation_metrics(const Architecture& arch, const HybridSimul
         "simulation metrics: axis '{}': command '{}' is not an exogenous input of the run", axis,
         loop->command));
   }
-  m.step = first_step_metrics(r.t, r.exogenous.col(cmd), variable(r, loop->controlled, axis),
-                              options);
+  m.step =
+      first_step_metrics(r.t, r.exogenous.col(cmd), variable(r, loop->controlled, axis), options);
 
   for (std::size_t j = 0; j < r.actuator_names.size(); ++j) {
     ActuatorMetrics a;

@@ -71,8 +71,9 @@ TEST(SimulationMetrics, SecondOrderOvershootClosedForm) {
   for (int k = k0; k < n; ++k) {
     const double s = t[k] - t[k0];
     command[k] = 2.0;
-    y[k] = 2.0 * (1.0 - std::exp(-zeta * wn * s) *
-                            (std::cos(wd * s) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * s)));
+    y[k] = 2.0 *
+           (1.0 - std::exp(-zeta * wn * s) *
+                      (std::cos(wd * s) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * s)));
   }
   const FirstStepMetrics m = first_step_metrics(t, command, y);
   ASSERT_TRUE(m.found);
@@ -199,8 +200,8 @@ TEST(SimulationMetrics, StepSimulationMetricsOnReferenceArchitecture) {
   const int n = 301;
   const Eigen::MatrixXd exo = Eigen::MatrixXd::Constant(n, 1, step);
   const SimulationResult lin =
-      simulate(arch.closed_loop(0, {"roll.cmd"}, {"phi", "theta", "psi", "hdot", "dlat", "dlon",
-                                                  "dped", "dcol"}),
+      simulate(arch.closed_loop(0, {"roll.cmd"},
+                                {"phi", "theta", "psi", "hdot", "dlat", "dlon", "dped", "dcol"}),
                exo);
   const StepMetrics want = step_metrics(lin.t, lin.y.col(0), lin.y.col(4), step);
   ASSERT_TRUE(std::isfinite(want.t90_s));

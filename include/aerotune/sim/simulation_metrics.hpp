@@ -97,10 +97,10 @@ struct CouplingMetrics {
 };
 
 struct SimulationMetrics {
-  std::string axis;        // the manoeuvred loop
-  std::string command;     // its command signal
-  std::string controlled;  // its controlled variable
-  FirstStepMetrics step;   // of `controlled` against `command`
+  std::string axis;                        // the manoeuvred loop
+  std::string command;                     // its command signal
+  std::string controlled;                  // its controlled variable
+  FirstStepMetrics step;                   // of `controlled` against `command`
   std::vector<ActuatorMetrics> actuators;  // one per diagram.plant_inputs entry
   // Index into `actuators` of the largest peak_fraction (ties: the larger
   // peak_command_fraction, then the first); -1 when no range is known.
@@ -115,8 +115,7 @@ struct SimulationMetrics {
 // signals. Throws InputError for an unknown axis (with did-you-mean), or a
 // command or controlled variable the result does not hold.
 SimulationMetrics simulation_metrics(const Architecture& architecture,
-                                     const HybridSimulationResult& result,
-                                     const std::string& axis,
+                                     const HybridSimulationResult& result, const std::string& axis,
                                      const SimulationMetricsOptions& options = {});
 
 }  // namespace aerotune
