@@ -6,20 +6,6 @@
 
 namespace aerotune::cli {
 
-GoalEvaluation evaluate_spec_goals(const TuningSpec& spec, const Architecture& architecture,
-                                   const std::vector<std::unique_ptr<Goal>>& goals) {
-  std::vector<const Goal*> pointers;
-  for (const auto& g : goals) pointers.push_back(g.get());
-  std::unique_ptr<GoalEvaluator> evaluator =
-      make_goal_evaluator(architecture, pointers, spec.goal_context);
-  const std::vector<int> tunables = architecture.tunable_parameters();
-  const Eigen::VectorXd all = architecture.parameter_values();
-  Eigen::VectorXd x(static_cast<int>(tunables.size()));
-  for (std::size_t i = 0; i < tunables.size(); ++i) x[static_cast<int>(i)] = all[tunables[i]];
-  return evaluate_goal_reports(architecture, pointers, *evaluator, x,
-                               spec.tuning.feasibility_tolerance);
-}
-
 void add_goals_json(const GoalEvaluation& e, Json& j) {
   Json goals = Json::array();
   for (const GoalReport& g : e.goals) {

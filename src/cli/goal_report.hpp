@@ -1,5 +1,5 @@
-// The goal table (text and JSON) shared by `tune` and `analyze`, so that
-// `analyze --gains` of a tune's gains file prints the same numbers.
+// The goal table (text and JSON) shared by `tune` and `analyze`; the values
+// come from evaluate_spec_goals (spec/tuning_spec.hpp).
 #pragma once
 
 #include <memory>
@@ -11,11 +11,6 @@
 #include "cli/format.hpp"
 
 namespace aerotune::cli {
-
-// Every spec goal on every model at the architecture's current values (the
-// same evaluator and grid as a tune's final analysis).
-GoalEvaluation evaluate_spec_goals(const TuningSpec& spec, const Architecture& architecture,
-                                   const std::vector<std::unique_ptr<Goal>>& goals);
 
 // Adds "goals": [{"name", "kind", "model", "hard", "value", "met", "where",
 // "frequency_hz", "notes"}], "soft", "hard", "feasible" to `j`. A value that

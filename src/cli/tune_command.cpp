@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -42,15 +41,6 @@ struct TuneCommandOptions {
   bool quiet = false;
 };
 
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
-
 // The default gains path: <spec stem>.gains.yaml in the working directory.
 std::string default_gains_path(const std::string& spec_path) {
   return std::filesystem::path(spec_path).stem().string() + ".gains.yaml";
@@ -82,26 +72,6 @@ std::string value_text(double v) {
 std::string soft_hard_text(double soft, double hard, bool feasible) {
   return fmt::format("soft {}, hard {} ({})", value_text(soft), value_text(hard),
                      feasible ? "feasible" : "infeasible");
-}
-
-GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& arch,
-                           const TuneOptions& options, const GoalEvaluation& e) {
-  GainsFile g = gains_from_architecture(arch);
-  g.spec_path = spec.path;
-  g.spec_hash = spec.hash;
-  g.engine_version = std::string("aerotune ") + AEROTUNE_VERSION;
-  g.seed = options.seed;
-  g.backend = options.backend == TuneBackend::kNlopt
-                  ? fmt::format("nlopt-{}", to_string(options.nlopt_algorithm))
-                  : std::string(to_string(options.backend));
-  g.created_utc = utc_now();
-  if (std::isfinite(e.soft)) g.soft = e.soft;
-  if (std::isfinite(e.hard)) g.hard = e.hard;
-  g.feasible = e.feasible;
-  for (const GoalReport& r : e.goals) {
-    g.goals.push_back({r.name, r.kind, r.model_name, r.hard, r.value});
-  }
-  return g;
 }
 
 void run_tune(const TuneCommandOptions& c) {

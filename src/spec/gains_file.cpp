@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <fstream>
 #include <sstream>
@@ -200,6 +201,39 @@ GainsFile gains_from_architecture(const Architecture& arch) {
       g.command_filters.push_back({loop.name, cf.parameters()[cf.parameter_index("wn")].value,
                                    cf.parameters()[cf.parameter_index("zeta")].value});
     }
+  }
+  return g;
+}
+
+namespace {
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+}  // namespace
+
+GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& architecture,
+                           const TuneOptions& options, const GoalEvaluation& goals) {
+  GainsFile g = gains_from_architecture(architecture);
+  g.spec_path = spec.path;
+  g.spec_hash = spec.hash;
+  g.engine_version = std::string("aerotune ") + AEROTUNE_VERSION;
+  g.seed = options.seed;
+  g.backend = options.backend == TuneBackend::kNlopt
+                  ? fmt::format("nlopt-{}", to_string(options.nlopt_algorithm))
+                  : std::string(to_string(options.backend));
+  g.created_utc = utc_now();
+  if (std::isfinite(goals.soft)) g.soft = goals.soft;
+  if (std::isfinite(goals.hard)) g.hard = goals.hard;
+  g.feasible = goals.feasible;
+  for (const GoalReport& r : goals.goals) {
+    g.goals.push_back({r.name, r.kind, r.model_name, r.hard, r.value});
   }
   return g;
 }

@@ -247,29 +247,8 @@ class SweepRunner {
   // The final design's gains file, with every goal evaluated on it the way
   // `analyze --gains` will.
   void finish() {
-    std::vector<const Goal*> goals;
-    for (const auto& g : goals_) goals.push_back(g.get());
-    std::unique_ptr<GoalEvaluator> evaluator =
-        make_goal_evaluator(best_, goals, spec_.goal_context);
-    const std::vector<int> tunables = best_.tunable_parameters();
-    const Eigen::VectorXd all = best_.parameter_values();
-    Eigen::VectorXd x(static_cast<int>(tunables.size()));
-    for (std::size_t i = 0; i < tunables.size(); ++i) x[static_cast<int>(i)] = all[tunables[i]];
-    const GoalEvaluation e = evaluate_goal_reports(best_, goals, *evaluator, x,
-                                                   options_.tune.feasibility_tolerance);
-    GainsFile& g = result_.gains;
-    g = gains_from_architecture(best_);
-    g.spec_path = spec_.path;
-    g.spec_hash = spec_.hash;
-    g.engine_version = std::string("aerotune ") + AEROTUNE_VERSION;
-    g.seed = options_.tune.seed;
-    g.backend = options_.tune.backend == TuneBackend::kNlopt
-                    ? fmt::format("nlopt-{}", to_string(options_.tune.nlopt_algorithm))
-                    : std::string(to_string(options_.tune.backend));
-    if (std::isfinite(e.soft)) g.soft = e.soft;
-    if (std::isfinite(e.hard)) g.hard = e.hard;
-    g.feasible = e.feasible;
-    for (const GoalReport& r : e.goals) g.goals.push_back({r.name, r.kind, r.model_name, r.hard, r.value});
+    const GoalEvaluation e = evaluate_spec_goals(spec_, best_, goals_);
+    result_.gains = tuned_gains_file(spec_, best_, options_.tune, e);
     result_.feasible = e.feasible;
   }
 

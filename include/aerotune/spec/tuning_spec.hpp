@@ -16,6 +16,7 @@
 #include "aerotune/goals/goal_factory.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/spec/model_file.hpp"
+#include "aerotune/tune/tune.hpp"
 #include "aerotune/tune/tune_options.hpp"
 
 namespace aerotune {
@@ -74,6 +75,12 @@ Architecture build_architecture(const TuningSpec& spec);
 // does not know (load_tuning_spec has already checked this once).
 std::vector<std::unique_ptr<Goal>> make_spec_goals(const TuningSpec& spec,
                                                    const Architecture& architecture);
+
+// Every spec goal on every model at `architecture`'s current values, by the
+// evaluator and grid a tune's final analysis uses (so `analyze --gains` of a
+// tune's gains file reproduces its numbers bit for bit).
+GoalEvaluation evaluate_spec_goals(const TuningSpec& spec, const Architecture& architecture,
+                                   const std::vector<std::unique_ptr<Goal>>& goals);
 
 // The frequency grid (rad/s) of the spec for the architecture's sample time.
 std::vector<double> frequency_grid_rad_s(const TuningSpec& spec);
