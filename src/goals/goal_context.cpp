@@ -103,6 +103,19 @@ struct GoalContext::ModelCache {
   bool stable = false;
   Eigen::PartialPivLU<Eigen::MatrixXd> i_minus_a;
   long long lu_version = -1;
+  // The derivatives' dA are sparse (on the reference loop 204 of 34 x 34
+  // entries are nonzero for any tunable, 284 in all): the union of their
+  // nonzero rows and columns, and each tunable's entries, built with the
+  // derivatives. Gradients then need sum_k lambda x^T only on that
+  // sub-block, and each <dA, .> is a short sum.
+  struct DaEntry {
+    int row, col;          // state indices
+    int sub_row, sub_col;  // positions in da_rows, da_cols
+    double value;
+  };
+  std::vector<int> da_rows, da_cols;
+  std::vector<std::vector<DaEntry>> da_entries;  // per tunable
+  Eigen::MatrixXd lambda_sub, x_sub, g_sub;      // scratch
   // Eigenvector scratch.
   Eigen::MatrixXcd shifted;
   Eigen::PartialPivLU<Eigen::MatrixXcd> shifted_lu;
@@ -355,6 +368,56 @@ GoalContext::ModelCache& GoalContext::model_cache(int model) {
   return *models_[model];
 }
 
+namespace {
+
+// <dA, G> over dA's nonzero entries, G given on the (da_rows, da_cols) sub-block.
+template <typename Entries>
+double sparse_inner(const Entries& entries, const Eigen::MatrixXd& g_sub) {
+  double sum = 0.0;
+  for (const auto& e : entries) sum += e.value * g_sub(e.sub_row, e.sub_col);
+  return sum;
+}
+
+}  // namespace
+
+void GoalContext::index_derivatives(ModelCache& c) {
+  const ClosedLoopDerivatives& d = c.loop.derivatives;
+  const int n = c.loop.system.num_states();
+  std::vector<int> row_pos(n, -1), col_pos(n, -1);
+  c.da_entries.resize(d.derivatives.size());
+  for (std::size_t p = 0; p < d.derivatives.size(); ++p) {
+    const double* da = d.derivatives[p].da.data();  // column-major n x n
+    auto& list = c.da_entries[p];
+    list.clear();
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const double v = da[static_cast<std::size_t>(j) * n + i];
+        if (v == 0.0) continue;
+        list.push_back({i, j, 0, 0, v});
+        row_pos[i] = col_pos[j] = 0;
+      }
+    }
+  }
+  c.da_rows.clear();
+  c.da_cols.clear();
+  for (int i = 0; i < n; ++i) {
+    if (row_pos[i] == 0) {
+      row_pos[i] = static_cast<int>(c.da_rows.size());
+      c.da_rows.push_back(i);
+    }
+    if (col_pos[i] == 0) {
+      col_pos[i] = static_cast<int>(c.da_cols.size());
+      c.da_cols.push_back(i);
+    }
+  }
+  for (auto& list : c.da_entries) {
+    for (auto& e : list) {
+      e.sub_row = row_pos[e.row];
+      e.sub_col = col_pos[e.col];
+    }
+  }
+}
+
 const ClosedLoopModel& GoalContext::closed_loop(int model, bool derivatives) {
   ModelCache& c = model_cache(model);
   if (c.version != version_ || (derivatives && !c.has_derivatives)) {
@@ -365,6 +428,7 @@ const ClosedLoopModel& GoalContext::closed_loop(int model, bool derivatives) {
     } else {
       c.loop.system = architecture_.closed_loop(model, union_inputs_, union_outputs_);
     }
+    if (derivatives) index_derivatives(c);
     ++stats_.closed_loops;
     // Same parameters give the same bits, so simulations and eigenvalues
     // already computed at this version stay valid when only derivatives are added.
@@ -446,16 +510,15 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
   }
   const std::complex<double> wv = c.w.dot(c.v);  // w^H v
   if (!std::isfinite(std::abs(wv)) || std::abs(wv) < 1e-8) return false;
-  // w^H A' v with real A': two real products, no complex copy of A'.
-  c.vr = c.v.real();
-  c.vi = c.v.imag();
+  // w^H A' v over the nonzero entries of the real A'.
   for (int j = 0; j < num_tunables(); ++j) {
-    const Eigen::MatrixXd& da = loop.derivatives.derivatives[j].da;
-    c.ar.noalias() = da * c.vr;
-    c.ai.noalias() = da * c.vi;
-    const std::complex<double> num(c.w.real().dot(c.ar) + c.w.imag().dot(c.ai),
-                                   c.w.real().dot(c.ai) - c.w.imag().dot(c.ar));
-    dz(j) = num / wv;
+    double re = 0.0, im = 0.0;
+    for (const auto& e : c.da_entries[j]) {
+      const std::complex<double> wr = c.w(e.row), vc = c.v(e.col);
+      re += e.value * (wr.real() * vc.real() + wr.imag() * vc.imag());
+      im += e.value * (wr.real() * vc.imag() - wr.imag() * vc.real());
+    }
+    dz(j) = std::complex<double>(re, im) / wv;
   }
   return true;
 }
@@ -492,12 +555,19 @@ void GoalContext::step_functional_gradient(int model, int input,
     }
     lambda_.col(k) = vec_a_;
   }
-  // dJ = sum_k lambda_{k+1}^T (dA x_k + dB u) + sum_k g_k^T (dC x_k + dD u).
-  g_a_.noalias() = lambda_.middleCols(1, steps) * sim.x.leftCols(steps).transpose();
+  // dJ = sum_k lambda_{k+1}^T (dA x_k + dB u) + sum_k g_k^T (dC x_k + dD u),
+  // the dA term from G = sum_k lambda_{k+1} x_k^T on dA's sub-block only.
+  ModelCache& c = *models_[model];
+  const int nr = static_cast<int>(c.da_rows.size()), nc = static_cast<int>(c.da_cols.size());
+  c.lambda_sub.resize(nr, steps);
+  for (int i = 0; i < nr; ++i) c.lambda_sub.row(i) = lambda_.row(c.da_rows[i]).segment(1, steps);
+  c.x_sub.resize(nc, steps);
+  for (int i = 0; i < nc; ++i) c.x_sub.row(i) = sim.x.row(c.da_cols[i]).head(steps);
+  c.g_sub.noalias() = c.lambda_sub * c.x_sub.transpose();
   vec_a_ = lambda_.middleCols(1, steps).rowwise().sum();
   for (int j = 0; j < num_tunables(); ++j) {
     const RealizationDerivative& d = loop.derivatives.derivatives[j];
-    gradient(j) = d.da.cwiseProduct(g_a_).sum() + d.db.col(input).dot(vec_a_);
+    gradient(j) = sparse_inner(c.da_entries[j], c.g_sub) + d.db.col(input).dot(vec_a_);
   }
   for (const auto& t : terms) {
     const int len = static_cast<int>(std::min<Eigen::Index>(t.weights.size(), steps + 1));
@@ -529,10 +599,16 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
   // mu_i = (A^T)^i c^T: the adjoint of one output sample, shared by every
   // sample of that output (y_k depends on x_j through mu_{k-1-j}).
   ++stats_.adjoint_passes;
+  ModelCache& c = *models_[model];
   lambda_.resize(n, std::max(kmax, 1));
   if (n > 0 && kmax > 0) {
     lambda_.col(0) = sys.c().row(row).transpose();
     for (int i = 1; i < kmax; ++i) lambda_.col(i).noalias() = sys.a().transpose() * lambda_.col(i - 1);
+  }
+  const int nr = static_cast<int>(c.da_rows.size()), nc = static_cast<int>(c.da_cols.size());
+  if (n > 0 && kmax > 0) {
+    c.lambda_sub.resize(nr, kmax);
+    for (int i = 0; i < nr; ++i) c.lambda_sub.row(i) = lambda_.row(c.da_rows[i]).head(kmax);
   }
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const int k = samples[s];
@@ -541,14 +617,16 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
       gradients(j, s) = d.dd(row, input) + (n > 0 ? d.dc.row(row).dot(sim.x.col(k)) : 0.0);
     }
     if (k == 0 || n == 0) continue;
-    // G = sum_{i<k} mu_i x_{k-1-i}^T.
-    x_reversed_.resize(n, k);
-    for (int i = 0; i < k; ++i) x_reversed_.col(i) = sim.x.col(k - 1 - i);
-    g_a_.noalias() = lambda_.leftCols(k) * x_reversed_.transpose();
+    // G = sum_{i<k} mu_i x_{k-1-i}^T, on dA's sub-block only.
+    c.x_sub.resize(nc, k);
+    for (int i = 0; i < k; ++i) {
+      for (int q = 0; q < nc; ++q) c.x_sub(q, i) = sim.x(c.da_cols[q], k - 1 - i);
+    }
+    c.g_sub.noalias() = c.lambda_sub.leftCols(k) * c.x_sub.transpose();
     vec_a_ = lambda_.leftCols(k).rowwise().sum();
     for (int j = 0; j < np; ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      gradients(j, s) += d.da.cwiseProduct(g_a_).sum() + d.db.col(input).dot(vec_a_);
+      gradients(j, s) += sparse_inner(c.da_entries[j], c.g_sub) + d.db.col(input).dot(vec_a_);
     }
   }
 }
@@ -582,8 +660,10 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
     vec_a_ = c.i_minus_a.transpose().solve(sys.c().row(row).transpose());  // mu
     for (int j = 0; j < num_tunables(); ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      (*gradient)(j) = d.dc.row(row).dot(vec_b_) + d.dd(row, input) +
-                       vec_a_.dot(d.da * vec_b_) + vec_a_.dot(d.db.col(input));
+      double mu_da_x = 0.0;  // mu^T dA x_ss over dA's nonzero entries
+      for (const auto& e : c.da_entries[j]) mu_da_x += e.value * vec_a_(e.row) * vec_b_(e.col);
+      (*gradient)(j) = d.dc.row(row).dot(vec_b_) + d.dd(row, input) + mu_da_x +
+                       vec_a_.dot(d.db.col(input));
     }
   }
   return true;

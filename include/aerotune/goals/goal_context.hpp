@@ -216,6 +216,7 @@ class GoalContext {
   void ensure_grid();
   void sync_model_architectures();
   ModelCache& model_cache(int model);
+  void index_derivatives(ModelCache& cache);
 
   const Architecture& architecture_;
   GoalContextOptions options_;
@@ -251,7 +252,7 @@ class GoalContext {
   bool union_changed_ = true;
   std::vector<std::unique_ptr<ModelCache>> models_;
   // Adjoint scratch.
-  Eigen::MatrixXd lambda_, x_reversed_, g_a_;
+  Eigen::MatrixXd lambda_;
   Eigen::VectorXd vec_a_, vec_b_;
 };
 
