@@ -48,7 +48,8 @@ SpecLoop load_spec_loop(const SpecLoopRequest& request) {
   const TuningSpec spec = load_tuning_spec(request.spec);
   Architecture arch = build_architecture(spec);
   // Names are checked before the gains file is read: a typo fails fast.
-  const LoopSpec& loop = find_axis(arch.diagram(), request.axis);
+  // A copy: apply_gains may replace the architecture's internals.
+  const LoopSpec loop = find_axis(arch.diagram(), request.axis);
   const int model = find_model(arch, request.model);
   std::vector<std::string> inputs = {loop.command};
   for (const std::string& name : request.extra_inputs) {
