@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
 #include "ident/coverage_check.hpp"
 #include "ident/test_systems.hpp"
@@ -12,7 +13,7 @@
 namespace aerotune {
 namespace {
 
-// No tuned gains file exists yet, and the spec's start values leave the
+// A hand-tuned roll loop as well: the spec's start values leave the
 // roll loop far too slow to settle in a relay record (a 0.06 1/s mode, 95 %
 // overshoot). So: start values, with roll kP 6, kI 10, kD 0.8 (settles in
 // 2.3 s, 9 % overshoot, GM 14 dB / PM 66 deg at dlat, nominal model).
@@ -42,6 +43,31 @@ TEST(FsfEstimate, SpecRollLoopSettlesWithinN) {
 
 // Same noise as the other loops (white 0.01 rad; AR(1) 0.02, pole 0.9),
 // limit cycles of 0.2-0.4 rad.
+// The roll loop with the tuner's own gains (tests/fixtures/tune/r50.gains.yaml,
+// written by `aerotune tune specs/r50-inner-loop.yaml`). Its slowest mode
+// (0.034 1/s, the stability goal's active pole) leaves a small tail beyond
+// N = 300, and its limit cycle's odd harmonics reach higher than the
+// hand-tuned loop's: n = 101, and the thresholds of the other R-50 roll loop
+// (fsf_estimate_test.cpp: 0.06 white, 0.45 coloured).
+StateSpace tuned_roll_loop() {
+  const std::string dir = std::string(AEROTUNE_SOURCE_DIR);
+  Architecture arch = build_architecture(load_tuning_spec(dir + "/specs/r50-inner-loop.yaml"));
+  const std::string gains = dir + "/tests/fixtures/tune/r50.gains.yaml";
+  apply_gains(load_gains_file(gains), gains, arch);
+  return arch.closed_loop(0, {"roll.cmd"}, {"phi"});
+}
+
+test::Scenario tuned_scenario() {
+  return {"R-50 tuned roll loop", tuned_roll_loop(), 300, 101, 0.5, 0.1};
+}
+
+TEST(FsfEstimate, WhiteNoiseR50TunedRollLoop) {
+  test::check_coverage(tuned_scenario(), 0.01, 0, 0, 0.06);
+}
+TEST(FsfEstimate, ColouredNoiseR50TunedRollLoop) {
+  test::check_coverage(tuned_scenario(), 0, 0.02, 0.9, 0.45);
+}
+
 TEST(FsfEstimate, WhiteNoiseR50SpecRollLoop) {
   test::check_coverage(spec_scenario(), 0.01, 0, 0, 0.03);
 }
