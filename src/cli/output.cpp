@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "aerotune/error.hpp"
+#include "aerotune/suggest.hpp"
 
 namespace aerotune::cli {
 
@@ -49,6 +50,22 @@ std::string format_exact(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   return fmt::format("{}", value);  // fmt prints the shortest round-trip form
+}
+
+void check_output_directory(const std::string& path, const std::string& what) {
+  if (path.empty() || path == "-") return;
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+    throw InputError(fmt::format("{}: cannot write the {}: directory {} does not exist", path, what,
+                                 parent.string()));
+  }
+}
+
+void parse_backend_flag(const std::string& name, TuneBackend* backend) {
+  if (!name.empty() && !parse_tune_backend(name, backend)) {
+    throw InputError(fmt::format("--backend: unknown backend '{}'{} (nlopt or ipopt)", name,
+                                 did_you_mean(name, tune_backend_names())));
+  }
 }
 
 }  // namespace aerotune::cli

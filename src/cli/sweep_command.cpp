@@ -49,15 +49,6 @@ std::vector<std::string> split_axes(const std::string& text) {
   return out;
 }
 
-void check_directory(const std::string& path, const char* what) {
-  if (path.empty() || path == "-") return;
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
-    throw InputError(fmt::format("{}: cannot write the {}: directory {} does not exist", path, what,
-                                 parent.string()));
-  }
-}
-
 std::string csv_number(double v) { return std::isfinite(v) ? format_exact(v) : (std::isnan(v) ? "" : (v > 0 ? "inf" : "-inf")); }
 
 std::string csv_text(const std::string& s) {
@@ -127,12 +118,9 @@ void run_sweep_command(const SweepCommandOptions& c) {
   o.tune.starts = c.starts;
   if (c.has_seed) o.tune.seed = c.seed;
   if (c.has_threads) o.tune.threads = c.threads;
-  if (!c.backend.empty() && !parse_tune_backend(c.backend, &o.tune.backend)) {
-    throw InputError(fmt::format("--backend: unknown backend '{}'{} (nlopt or ipopt)", c.backend,
-                                 did_you_mean(c.backend, tune_backend_names())));
-  }
-  check_directory(c.csv, "sweep table");
-  check_directory(c.gains_out, "gains file");
+  parse_backend_flag(c.backend, &o.tune.backend);
+  check_output_directory(c.csv, "sweep table");
+  check_output_directory(c.gains_out, "gains file");
 
   const bool progress = !c.quiet && isatty(fileno(stderr)) == 1;
   SweepProgress report;

@@ -51,10 +51,7 @@ void apply_overrides(const TuneCommandOptions& c, TuneOptions& o) {
   if (c.has_seed) o.seed = c.seed;
   if (c.has_threads) o.threads = c.threads;
   if (c.has_max_time) o.max_time_in_seconds = c.max_time_s;
-  if (!c.backend.empty() && !parse_tune_backend(c.backend, &o.backend)) {
-    throw InputError(fmt::format("--backend: unknown backend '{}'{} (nlopt or ipopt)", c.backend,
-                                 did_you_mean(c.backend, tune_backend_names())));
-  }
+  parse_backend_flag(c.backend, &o.backend);
   if (!c.algorithm.empty() && !parse_nlopt_algorithm(c.algorithm, &o.nlopt_algorithm)) {
     throw InputError(fmt::format("--algorithm: unknown algorithm '{}'{} (slsqp or ccsaq)",
                                  c.algorithm, did_you_mean(c.algorithm, nlopt_algorithm_names())));
@@ -82,11 +79,7 @@ void run_tune(const TuneCommandOptions& c) {
   apply_overrides(c, options);
   const std::string gains_path = c.output.empty() ? default_gains_path(spec.path) : c.output;
   // Refuse an unwritable destination before spending the tune on it.
-  const std::filesystem::path parent = std::filesystem::path(gains_path).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent)) {
-    throw InputError(fmt::format("{}: cannot write the gains file: directory {} does not exist",
-                                 gains_path, parent.string()));
-  }
+  check_output_directory(gains_path, "gains file");
 
   // Progress on the terminal only: a pipe or a log gets the final lines.
   const bool progress = !c.quiet && isatty(fileno(stderr)) == 1;
