@@ -44,7 +44,8 @@ void parse_tuning_section(const YamlNode& root, TuningSpec& spec) {
   const YamlNode& t = *node;
   t.check_keys({"backend", "algorithm", "starts", "seed", "threads", "max_iterations",
                 "max_evaluations", "max_time_s", "function_tolerance", "parameter_tolerance",
-                "optimality_tolerance", "feasibility_tolerance", "scaling", "log_floor_fraction",
+                "optimality_tolerance", "feasibility_tolerance", "soft_tolerance",
+                "soft_tolerance_window", "scaling", "log_floor_fraction",
                 "start_spread", "evaluation_errors", "refine_extra", "refine_fraction"});
   parse_enum(t, "backend", tune_backend_names(),
              [&](const std::string& n) { return parse_tune_backend(n, &o.backend); });
@@ -69,6 +70,8 @@ void parse_tuning_section(const YamlNode& root, TuningSpec& spec) {
   o.parameter_tolerance = t.get_finite_double("parameter_tolerance", o.parameter_tolerance);
   o.optimality_tolerance = t.get_finite_double("optimality_tolerance", o.optimality_tolerance);
   o.feasibility_tolerance = t.get_finite_double("feasibility_tolerance", o.feasibility_tolerance);
+  o.soft_tolerance = t.get_finite_double("soft_tolerance", o.soft_tolerance);
+  o.soft_tolerance_window = int_value(t, "soft_tolerance_window", o.soft_tolerance_window);
   o.log_floor_fraction = t.get_finite_double("log_floor_fraction", o.log_floor_fraction);
   o.start_spread = t.get_finite_double("start_spread", o.start_spread);
   std::string message;

@@ -230,7 +230,24 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
     best_score_ = s;
     best_x_ = x_;
   }
+  if (gradient) check_stall();
   return Status::kOk;
+}
+
+void EpigraphProblem::check_stall() {
+  if (!layout_.has_soft || !(limits_.soft_tolerance > 0.0)) return;
+  best_soft_history_.push_back(best_score_.feasible ? best_score_.soft : kNaN);
+  const std::size_t window = static_cast<std::size_t>(limits_.soft_tolerance_window);
+  if (best_soft_history_.size() <= window) return;
+  const double now = best_soft_history_.back();
+  const double before = best_soft_history_[best_soft_history_.size() - 1 - window];
+  if (std::isnan(now) || std::isnan(before)) return;
+  if (before - now <= limits_.soft_tolerance * std::abs(now)) {
+    request_stop(StopReason::kSoftTolerance,
+                 fmt::format("soft value {:.6g} improved by less than {:g} (relative) over the "
+                             "last {} iterations (soft_tolerance)",
+                             now, limits_.soft_tolerance, window));
+  }
 }
 
 PointScore EpigraphProblem::score() const {

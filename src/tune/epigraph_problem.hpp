@@ -67,12 +67,15 @@ enum class StopReason {
   kMaxTime,
   kStopped,          // external stop request
   kNonFinite,        // a goal gave a non-finite value or gradient (NLopt stops on it)
+  kSoftTolerance,    // feasible and the soft value stalled (TuneOptions::soft_tolerance)
 };
 
 struct RunLimits {
   int max_evaluations = 1 << 30;
   int max_gradient_evaluations = 1 << 30;
   double max_time_s = 0.0;  // 0: none
+  double soft_tolerance = 0.0;  // 0: no stall test (TuneOptions::soft_tolerance)
+  int soft_tolerance_window = 10;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   const std::atomic<bool>* stop = nullptr;  // external stop request, may be null
 };
@@ -128,6 +131,7 @@ class EpigraphProblem {
   bool check_limits(bool gradient);  // those, and the evaluation limits
   Status evaluate_now(const double* z, bool gradient);
   PointScore score() const;
+  void check_stall();  // after a gradient evaluation: the soft-tolerance test
 
   const ProblemLayout& layout_;
   const VariableScaling& scaling_;
@@ -150,6 +154,8 @@ class EpigraphProblem {
   bool has_best_ = false;
   PointScore best_score_;
   Eigen::VectorXd best_x_;
+  // Best soft value after each gradient evaluation (NaN while infeasible).
+  std::vector<double> best_soft_history_;
 };
 
 }  // namespace aerotune::tune_detail

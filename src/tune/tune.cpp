@@ -29,6 +29,7 @@ TuneTermination termination_for(StopReason reason) {
     case StopReason::kMaxTime: return TuneTermination::kMaxTime;
     case StopReason::kStopped: return TuneTermination::kStopped;
     case StopReason::kNonFinite: return TuneTermination::kNumericalFailure;
+    case StopReason::kSoftTolerance: return TuneTermination::kSoftTolerance;
   }
   return TuneTermination::kNumericalFailure;
 }
@@ -116,6 +117,8 @@ void run_start(Run& run, int k) {
                                         ? options.max_iterations + 1
                                         : std::numeric_limits<int>::max();
   limits.max_time_s = options.max_time_in_seconds;
+  limits.soft_tolerance = options.soft_tolerance;
+  limits.soft_tolerance_window = options.soft_tolerance_window;
   limits.start_time = t0;
   limits.stop = &run.stop;
   EpigraphProblem problem(run.layout, run.scaling, *evaluator, limits);

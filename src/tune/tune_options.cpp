@@ -100,6 +100,14 @@ bool validate(const TuneOptions& o, std::string* message) {
   positive("function_tolerance", o.function_tolerance);
   positive("parameter_tolerance", o.parameter_tolerance);
   positive("optimality_tolerance", o.optimality_tolerance);
+  if (!(std::isfinite(o.soft_tolerance) && o.soft_tolerance >= 0.0)) {
+    fail(fmt::format("soft_tolerance = {} violates 0 <= soft_tolerance < inf (0: off)",
+                     o.soft_tolerance));
+  }
+  if (o.soft_tolerance_window < 1) {
+    fail(fmt::format("soft_tolerance_window = {} violates soft_tolerance_window >= 1",
+                     o.soft_tolerance_window));
+  }
   if (!(std::isfinite(o.feasibility_tolerance) && o.feasibility_tolerance >= 0.0 &&
         o.feasibility_tolerance < 1.0)) {
     fail(fmt::format("feasibility_tolerance = {} violates 0 <= feasibility_tolerance < 1",

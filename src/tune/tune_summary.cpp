@@ -9,6 +9,7 @@ namespace aerotune {
 const char* to_string(TuneTermination termination) {
   switch (termination) {
     case TuneTermination::kConverged: return "converged";
+    case TuneTermination::kSoftTolerance: return "soft_tolerance";
     case TuneTermination::kRoundoffLimited: return "roundoff_limited";
     case TuneTermination::kMaxIterations: return "max_iterations";
     case TuneTermination::kMaxEvaluations: return "max_evaluations";

@@ -131,6 +131,10 @@ TEST_P(TuneFirstOrderPi, FindsTheReferenceGainsFromSeveralStarts) {
   options.starts = GetParam().backend == TuneBackend::kIpopt ? 2 : 3;
   options.seed = 11;
   options.threads = 2;
+  // The optimum is a zero gap: the relative stall test would stop within
+  // 1e-9 of it, before the gains settle to 1e-3; this test is about the
+  // solvers reaching the optimum itself.
+  options.soft_tolerance = 0.0;
   const TuneResult r = tune(arch, goals, options);
   const std::vector<int> tunables = arch.tunable_parameters();
   ASSERT_EQ(tunables.size(), 2u);

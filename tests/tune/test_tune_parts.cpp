@@ -172,6 +172,10 @@ TEST(TuneOptions, EachViolationIsNamed) {
               o.optimality_tolerance = std::numeric_limits<double>::quiet_NaN();
             }),
             "tune options: optimality_tolerance = nan violates 0 < optimality_tolerance < inf");
+  EXPECT_EQ(message_for([](TuneOptions& o) { o.soft_tolerance = -1e-3; }),
+            "tune options: soft_tolerance = -0.001 violates 0 <= soft_tolerance < inf (0: off)");
+  EXPECT_EQ(message_for([](TuneOptions& o) { o.soft_tolerance_window = 0; }),
+            "tune options: soft_tolerance_window = 0 violates soft_tolerance_window >= 1");
   EXPECT_EQ(message_for([](TuneOptions& o) { o.feasibility_tolerance = 1.5; }),
             "tune options: feasibility_tolerance = 1.5 violates 0 <= feasibility_tolerance < 1");
   EXPECT_EQ(message_for([](TuneOptions& o) { o.unbounded_sample_half_width = 0; }),
@@ -278,6 +282,45 @@ TEST(EpigraphProblem, ConstraintsAndJacobianMatchFiniteDifferences) {
   problem.evaluate(z, true);
   EXPECT_EQ(problem.evaluations(), before + 2);
   EXPECT_EQ(problem.gradient_evaluations(), 10 + 1);
+}
+
+// The soft-tolerance stop (systune's SoftTol): soft value x0 = 1 + 2^-k at
+// gradient evaluation k, so the drop over the last w = 10 iterations,
+// 2^-(k-10) - 2^-k, first falls to <= 1e-3 * soft at k = 20
+// (2^-10 (1 - 2^-10) = 9.756e-4 <= 1e-3 (1 + 2^-20); at k = 19 it is 1.95e-3).
+// Points where the hard goal fails (x1 > 1) do not count.
+TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
+  const auto run = [](double tolerance, bool infeasible_from_5) {
+    testing::AnalyticProblem p;
+    p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
+    p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
+    const std::vector<const Goal*> goals = p.goal_pointers();
+    const ProblemLayout layout(goals, 2, 1e-6, -kInf);
+    const VariableScaling scaling =
+        scaling_of({1.0, 0.5}, {-4.0, -4.0}, {4.0, 4.0}, ParameterScaling::kLinear);
+    auto evaluator = p.factory()();
+    RunLimits limits;
+    limits.soft_tolerance = tolerance;
+    limits.soft_tolerance_window = 10;
+    EpigraphProblem problem(layout, scaling, *evaluator, limits);
+    for (int k = 0; k <= 40; ++k) {
+      const double x1 = infeasible_from_5 && k >= 5 ? 2.0 : 0.5;
+      double z[3] = {scaling.to_scaled(0, 1.0 + std::ldexp(1.0, -k)), scaling.to_scaled(1, x1),
+                     0.0};
+      if (problem.evaluate(z, true) == EpigraphProblem::Status::kStop) {
+        EXPECT_EQ(problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
+        return k;  // evaluation k was refused: the stop came after evaluation k - 1
+      }
+    }
+    return -1;
+  };
+  EXPECT_EQ(run(1e-3, false), 21);
+  EXPECT_EQ(run(0.0, false), -1);  // off
+  // Infeasible from k = 5 on: the best point stays k = 4's (soft 1 + 2^-4),
+  // so the drop over the window, 2^-(k-10) - 2^-4, is 0 at k = 14; were the
+  // infeasible points' smaller soft values counted, the stop would come at
+  // k = 20 as above.
+  EXPECT_EQ(run(1e-3, true), 15);
 }
 
 TEST(EpigraphProblem, WithoutSoftGoalsHardRowsUseT) {

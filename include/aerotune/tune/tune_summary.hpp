@@ -13,6 +13,7 @@ namespace aerotune {
 // How a start's solve ended.
 enum class TuneTermination {
   kConverged,         // the solver's convergence test passed
+  kSoftTolerance,     // feasible, and the soft value stalled (options.soft_tolerance)
   kRoundoffLimited,   // no further progress possible at working precision (usually usable)
   kMaxIterations,     // options.max_iterations reached
   kMaxEvaluations,    // options.max_evaluations reached
