@@ -230,13 +230,19 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
     best_score_ = s;
     best_x_ = x_;
   }
-  if (gradient) check_stall();
+  if (gradient) check_stall(s.feasible);
   return Status::kOk;
 }
 
-void EpigraphProblem::check_stall() {
+void EpigraphProblem::check_stall(bool feasible) {
   if (!layout_.has_soft || !(limits_.soft_tolerance > 0.0)) return;
-  best_soft_history_.push_back(best_score_.feasible ? best_score_.soft : kNaN);
+  // Only consecutive feasible iterations count: a solver working its way
+  // back from an infeasible excursion is still making progress.
+  if (!feasible) {
+    best_soft_history_.clear();
+    return;
+  }
+  best_soft_history_.push_back(best_score_.soft);
   const std::size_t window = static_cast<std::size_t>(limits_.soft_tolerance_window);
   if (best_soft_history_.size() <= window) return;
   const double now = best_soft_history_.back();

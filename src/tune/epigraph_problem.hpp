@@ -131,7 +131,7 @@ class EpigraphProblem {
   bool check_limits(bool gradient);  // those, and the evaluation limits
   Status evaluate_now(const double* z, bool gradient);
   PointScore score() const;
-  void check_stall();  // after a gradient evaluation: the soft-tolerance test
+  void check_stall(bool feasible);  // after a gradient evaluation: the soft-tolerance test
 
   const ProblemLayout& layout_;
   const VariableScaling& scaling_;
@@ -154,7 +154,8 @@ class EpigraphProblem {
   bool has_best_ = false;
   PointScore best_score_;
   Eigen::VectorXd best_x_;
-  // Best soft value after each gradient evaluation (NaN while infeasible).
+  // Best soft value after each of the latest consecutive gradient
+  // evaluations at feasible points.
   std::vector<double> best_soft_history_;
 };
 

@@ -288,9 +288,10 @@ TEST(EpigraphProblem, ConstraintsAndJacobianMatchFiniteDifferences) {
 // gradient evaluation k, so the drop over the last w = 10 iterations,
 // 2^-(k-10) - 2^-k, first falls to <= 1e-3 * soft at k = 20
 // (2^-10 (1 - 2^-10) = 9.756e-4 <= 1e-3 (1 + 2^-20); at k = 19 it is 1.95e-3).
-// Points where the hard goal fails (x1 > 1) do not count.
+// Only consecutive feasible iterations count: an infeasible point (x1 > 1)
+// restarts the window.
 TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
-  const auto run = [](double tolerance, bool infeasible_from_5) {
+  const auto run = [](double tolerance, int infeasible_at) {
     testing::AnalyticProblem p;
     p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
     p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
@@ -304,7 +305,7 @@ TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
     limits.soft_tolerance_window = 10;
     EpigraphProblem problem(layout, scaling, *evaluator, limits);
     for (int k = 0; k <= 40; ++k) {
-      const double x1 = infeasible_from_5 && k >= 5 ? 2.0 : 0.5;
+      const double x1 = k == infeasible_at ? 2.0 : 0.5;
       double z[3] = {scaling.to_scaled(0, 1.0 + std::ldexp(1.0, -k)), scaling.to_scaled(1, x1),
                      0.0};
       if (problem.evaluate(z, true) == EpigraphProblem::Status::kStop) {
@@ -314,13 +315,13 @@ TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
     }
     return -1;
   };
-  EXPECT_EQ(run(1e-3, false), 21);
-  EXPECT_EQ(run(0.0, false), -1);  // off
-  // Infeasible from k = 5 on: the best point stays k = 4's (soft 1 + 2^-4),
-  // so the drop over the window, 2^-(k-10) - 2^-4, is 0 at k = 14; were the
-  // infeasible points' smaller soft values counted, the stop would come at
-  // k = 20 as above.
-  EXPECT_EQ(run(1e-3, true), 15);
+  EXPECT_EQ(run(1e-3, -1), 21);
+  EXPECT_EQ(run(0.0, -1), -1);  // off
+  // An infeasible point at k = 12: the window restarts at k = 13 and is full
+  // at k = 23, where the drop 2^-13 - 2^-23 is well below 1e-3.
+  EXPECT_EQ(run(1e-3, 12), 24);
+  // One late enough not to matter: k = 25 comes after the stop.
+  EXPECT_EQ(run(1e-3, 25), 21);
 }
 
 TEST(EpigraphProblem, WithoutSoftGoalsHardRowsUseT) {

@@ -111,15 +111,17 @@ struct TuneOptions {
   double parameter_tolerance = 1e-8;
   // Ipopt: `tol`, the scaled optimality (KKT) error at which it stops.
   double optimality_tolerance = 1e-7;
-  // Stop a start once its soft goals stall (MATLAB systune's SoftTol): when
-  // its best point meets every hard goal and its best soft value has come
-  // down by less than soft_tolerance * soft over the last
-  // soft_tolerance_window iterations (gradient evaluations), i.e.
-  //   soft(k - window) - soft(k) <= soft_tolerance * soft(k).
-  // Termination kSoftTolerance. Local solvers spend most of their time
-  // polishing the last 0.1 % (on the reference tune 450 evaluations for
-  // the last 0.1 % after ~50 for the rest). 0 disables the test
-  // (dimensionless, >= 0; window >= 1 iterations).
+  // Stop a start once its soft goals stall (after MATLAB systune's
+  // SoftTol): when the last soft_tolerance_window + 1 iterations (gradient
+  // evaluations) were all at points meeting every hard goal and the best
+  // soft value came down by less than soft_tolerance * soft over them:
+  //   soft_best(k - window) - soft_best(k) <= soft_tolerance * soft_best(k).
+  // Iterations at infeasible points restart the count: a solver on its way
+  // back from an excursion is still making progress. Termination
+  // kSoftTolerance. Local solvers spend most of their time polishing the
+  // last 0.1 % (the reference tune: ~60 evaluations to 0.2741, 390 more to
+  // 0.2739). 0 disables the test (dimensionless, >= 0; window >= 1
+  // iterations).
   double soft_tolerance = 1e-3;
   int soft_tolerance_window = 10;
   // A point meets the hard goals when every hard value <= 1 +
