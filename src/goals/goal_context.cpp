@@ -98,11 +98,36 @@ struct GoalContext::ModelCache {
   bool has_derivatives = false;
   std::vector<StepSimulation> steps;  // per union input
   std::vector<long long> step_version;
+  // Nonzero pattern of A at `pattern_version`: into[j] = states i with
+  // A(j, i) != 0 (j's update reads i), from[i] = states j with A(j, i) != 0.
+  std::vector<std::vector<int>> into, from;
+  long long pattern_version = -1;
+  // Per union input: the reachable block of A and B (for step and
+  // step_final_value) and the factorisation of I - A on it.
+  struct Reach {
+    Eigen::MatrixXd a;
+    Eigen::VectorXd b;
+    Eigen::MatrixXd c;  // union outputs x reachable states
+    long long version = -1;
+    Eigen::PartialPivLU<Eigen::MatrixXd> i_minus_a;
+    long long lu_version = -1;
+  };
+  std::vector<Reach> reach;
+  // Adjoint scratch: the co-reachable states of the current request, the
+  // transposed block of A on them, positions of states in the compact
+  // vectors (-1: outside), and dA's sub-block selections.
+  std::vector<int> observed;
+  std::vector<int> observed_pos, reached_pos;
+  std::vector<char> mark;
+  std::vector<int> stack, rows;
+  Eigen::MatrixXd at_observed, observed_block;
+  Eigen::PartialPivLU<Eigen::MatrixXd> observed_lu;
+  Eigen::VectorXd mu, rhs;
+  std::vector<int> sel_rows, sel_cols;           // positions in da_rows / da_cols kept
+  std::vector<int> sub_row_sel, sub_col_sel;     // da sub position -> kept position or -1
   ClosedLoopEigen eigen;
   long long eigen_version = -1;
   bool stable = false;
-  Eigen::PartialPivLU<Eigen::MatrixXd> i_minus_a;
-  long long lu_version = -1;
   // The derivatives' dA are sparse (on the reference loop 204 of 34 x 34
   // entries are nonzero for any tunable, 284 in all): the union of their
   // nonzero rows and columns, and each tunable's entries, built with the
@@ -353,9 +378,10 @@ void GoalContext::ensure_union() {
     m->version = -1;
     m->has_derivatives = false;
     m->eigen_version = -1;
-    m->lu_version = -1;
     m->steps.assign(union_inputs_.size(), StepSimulation{});
     m->step_version.assign(union_inputs_.size(), -1);
+    m->reach.assign(union_inputs_.size(), ModelCache::Reach{});
+    m->pattern_version = -1;
   }
   union_changed_ = false;
 }
@@ -370,12 +396,42 @@ GoalContext::ModelCache& GoalContext::model_cache(int model) {
 
 namespace {
 
-// <dA, G> over dA's nonzero entries, G given on the (da_rows, da_cols) sub-block.
+// <dA, G> over dA's nonzero entries, G given on the kept rows and columns
+// of the (da_rows, da_cols) sub-block (row_sel / col_sel map a sub-block
+// position to its kept position, -1 where G is zero).
 template <typename Entries>
-double sparse_inner(const Entries& entries, const Eigen::MatrixXd& g_sub) {
+double sparse_inner(const Entries& entries, const Eigen::MatrixXd& g_sub,
+                    const std::vector<int>& row_sel, const std::vector<int>& col_sel) {
   double sum = 0.0;
-  for (const auto& e : entries) sum += e.value * g_sub(e.sub_row, e.sub_col);
+  for (const auto& e : entries) {
+    const int r = row_sel[e.sub_row], c = col_sel[e.sub_col];
+    if (r >= 0 && c >= 0) sum += e.value * g_sub(r, c);
+  }
   return sum;
+}
+
+// Closes `mark` (seeds set to 1) under `edges` (edges[i]: the states i leads
+// to) and lists the marked states in ascending order.
+void close_set(const std::vector<std::vector<int>>& edges, std::vector<char>& mark,
+               std::vector<int>& stack, std::vector<int>& out) {
+  stack.clear();
+  for (std::size_t i = 0; i < mark.size(); ++i) {
+    if (mark[i]) stack.push_back(static_cast<int>(i));
+  }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    for (int j : edges[i]) {
+      if (!mark[j]) {
+        mark[j] = 1;
+        stack.push_back(j);
+      }
+    }
+  }
+  out.clear();
+  for (std::size_t i = 0; i < mark.size(); ++i) {
+    if (mark[i]) out.push_back(static_cast<int>(i));
+  }
 }
 
 }  // namespace
@@ -439,6 +495,50 @@ const ClosedLoopModel& GoalContext::closed_loop(int model, bool derivatives) {
   return c.loop;
 }
 
+void GoalContext::ensure_pattern(ModelCache& c, const StateSpace& sys) {
+  if (c.pattern_version == version_) return;
+  const int n = sys.num_states();
+  c.into.resize(n);
+  c.from.resize(n);
+  for (int i = 0; i < n; ++i) {
+    c.into[i].clear();
+    c.from[i].clear();
+  }
+  const auto& a = sys.a();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (a(j, i) != 0.0) {
+        c.into[j].push_back(i);
+        c.from[i].push_back(j);
+      }
+    }
+  }
+  c.pattern_version = version_;
+}
+
+void GoalContext::ensure_reach(int model, int input) {
+  ModelCache& c = *models_[model];
+  ModelCache::Reach& r = c.reach[input];
+  if (r.version == version_) return;
+  const StateSpace& sys = closed_loop(model, false).system;
+  ensure_pattern(c, sys);
+  const int n = sys.num_states();
+  std::vector<int>& states = c.steps[input].states;
+  c.mark.assign(n, 0);
+  for (int i = 0; i < n; ++i) c.mark[i] = sys.b()(i, input) != 0.0 ? 1 : 0;
+  close_set(c.from, c.mark, c.stack, states);
+  const int nr = static_cast<int>(states.size());
+  r.a.resize(nr, nr);
+  r.b.resize(nr);
+  r.c.resize(sys.num_outputs(), nr);
+  for (int q = 0; q < nr; ++q) {
+    for (int p = 0; p < nr; ++p) r.a(p, q) = sys.a()(states[p], states[q]);
+    r.b(q) = sys.b()(states[q], input);
+    r.c.col(q) = sys.c().col(states[q]);
+  }
+  r.version = version_;
+}
+
 const StepSimulation& GoalContext::step(int model, int input) {
   ModelCache& c = model_cache(model);
   if (input < 0 || input >= num_union_inputs()) {
@@ -446,24 +546,65 @@ const StepSimulation& GoalContext::step(int model, int input) {
   }
   if (c.step_version[input] != version_) {
     const StateSpace& sys = closed_loop(model, false).system;
-    const int n = sys.num_states();
+    ensure_reach(model, input);
+    const ModelCache::Reach& r = c.reach[input];
+    const int nr = static_cast<int>(r.b.size());
     const int steps = union_steps_;
     StepSimulation& s = c.steps[input];
-    s.x.resize(n, steps + 1);
+    s.x.resize(nr, steps + 1);
     s.x.col(0).setZero();
-    const auto& a = sys.a();
-    const auto b = sys.b().col(input);
     for (int k = 0; k < steps; ++k) {
-      s.x.col(k + 1).noalias() = a * s.x.col(k);
-      s.x.col(k + 1) += b;
+      s.x.col(k + 1).noalias() = r.a * s.x.col(k);
+      s.x.col(k + 1) += r.b;
     }
     s.y.resize(sys.num_outputs(), steps + 1);
-    s.y.noalias() = sys.c() * s.x;
+    s.y.noalias() = r.c * s.x;
     s.y.colwise() += sys.d().col(input);
     c.step_version[input] = version_;
     ++stats_.simulations;
   }
   return c.steps[input];
+}
+
+void GoalContext::observe(ModelCache& c, const StateSpace& sys, const std::vector<int>& rows) {
+  ensure_pattern(c, sys);
+  const int n = sys.num_states();
+  c.mark.assign(n, 0);
+  for (int row : rows) {
+    for (int i = 0; i < n; ++i) {
+      if (sys.c()(row, i) != 0.0) c.mark[i] = 1;
+    }
+  }
+  close_set(c.into, c.mark, c.stack, c.observed);
+  const int no = static_cast<int>(c.observed.size());
+  c.observed_pos.assign(n, -1);
+  for (int p = 0; p < no; ++p) c.observed_pos[c.observed[p]] = p;
+  c.at_observed.resize(no, no);
+  for (int q = 0; q < no; ++q) {
+    for (int p = 0; p < no; ++p) c.at_observed(p, q) = sys.a()(c.observed[q], c.observed[p]);
+  }
+}
+
+void GoalContext::select_adjoint_block(ModelCache& c, const std::vector<int>& x_states) {
+  const int n = static_cast<int>(c.observed_pos.size());
+  c.reached_pos.assign(n, -1);
+  for (std::size_t p = 0; p < x_states.size(); ++p) c.reached_pos[x_states[p]] = static_cast<int>(p);
+  c.sel_rows.clear();
+  c.sel_cols.clear();
+  c.sub_row_sel.assign(c.da_rows.size(), -1);
+  c.sub_col_sel.assign(c.da_cols.size(), -1);
+  for (std::size_t i = 0; i < c.da_rows.size(); ++i) {
+    if (c.observed_pos[c.da_rows[i]] >= 0) {
+      c.sub_row_sel[i] = static_cast<int>(c.sel_rows.size());
+      c.sel_rows.push_back(static_cast<int>(i));
+    }
+  }
+  for (std::size_t i = 0; i < c.da_cols.size(); ++i) {
+    if (c.reached_pos[c.da_cols[i]] >= 0) {
+      c.sub_col_sel[i] = static_cast<int>(c.sel_cols.size());
+      c.sel_cols.push_back(static_cast<int>(i));
+    }
+  }
 }
 
 const ClosedLoopEigen& GoalContext::eigen(int model) {
@@ -543,39 +684,56 @@ void GoalContext::step_functional_gradient(int model, int input,
     return;
   }
   ++stats_.adjoint_passes;
-  // lambda_k = A^T lambda_{k+1} + C^T g_k, k = steps..0, lambda_{steps+1} = 0.
-  lambda_.resize(n, steps + 2);
+  ModelCache& c = *models_[model];
+  c.rows.clear();
+  for (const auto& t : terms) c.rows.push_back(t.row);
+  observe(c, sys, c.rows);
+  select_adjoint_block(c, sim.states);
+  const int no = static_cast<int>(c.observed.size());
+  // lambda_k = A^T lambda_{k+1} + C^T g_k, k = steps..0, lambda_{steps+1} = 0,
+  // on the co-reachable states (lambda is zero elsewhere).
+  lambda_.resize(no, steps + 2);
   lambda_.col(steps + 1).setZero();
+  vec_b_.resize(no);
   for (int k = steps; k >= 0; --k) {
-    vec_a_.noalias() = sys.a().transpose() * lambda_.col(k + 1);
+    vec_a_.noalias() = c.at_observed * lambda_.col(k + 1);
     for (const auto& t : terms) {
       if (k < t.weights.size() && t.weights(k) != 0.0) {
-        vec_a_.noalias() += t.weights(k) * sys.c().row(t.row).transpose();
+        for (int p = 0; p < no; ++p) vec_a_(p) += t.weights(k) * sys.c()(t.row, c.observed[p]);
       }
     }
     lambda_.col(k) = vec_a_;
   }
   // dJ = sum_k lambda_{k+1}^T (dA x_k + dB u) + sum_k g_k^T (dC x_k + dD u),
-  // the dA term from G = sum_k lambda_{k+1} x_k^T on dA's sub-block only.
-  ModelCache& c = *models_[model];
-  const int nr = static_cast<int>(c.da_rows.size()), nc = static_cast<int>(c.da_cols.size());
+  // the dA term from G = sum_k lambda_{k+1} x_k^T on the part of dA's
+  // sub-block where lambda (rows) and x (columns) can be nonzero.
+  const int nr = static_cast<int>(c.sel_rows.size()), nc = static_cast<int>(c.sel_cols.size());
   c.lambda_sub.resize(nr, steps);
-  for (int i = 0; i < nr; ++i) c.lambda_sub.row(i) = lambda_.row(c.da_rows[i]).segment(1, steps);
+  for (int i = 0; i < nr; ++i) {
+    c.lambda_sub.row(i) = lambda_.row(c.observed_pos[c.da_rows[c.sel_rows[i]]]).segment(1, steps);
+  }
   c.x_sub.resize(nc, steps);
-  for (int i = 0; i < nc; ++i) c.x_sub.row(i) = sim.x.row(c.da_cols[i]).head(steps);
+  for (int i = 0; i < nc; ++i) {
+    c.x_sub.row(i) = sim.x.row(c.reached_pos[c.da_cols[c.sel_cols[i]]]).head(steps);
+  }
   c.g_sub.noalias() = c.lambda_sub * c.x_sub.transpose();
   vec_a_ = lambda_.middleCols(1, steps).rowwise().sum();
   for (int j = 0; j < num_tunables(); ++j) {
     const RealizationDerivative& d = loop.derivatives.derivatives[j];
-    gradient(j) = sparse_inner(c.da_entries[j], c.g_sub) + d.db.col(input).dot(vec_a_);
+    double db_lambda = 0.0;
+    for (int p = 0; p < no; ++p) db_lambda += d.db(c.observed[p], input) * vec_a_(p);
+    gradient(j) = sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) + db_lambda;
   }
+  const int nx = static_cast<int>(sim.states.size());
   for (const auto& t : terms) {
     const int len = static_cast<int>(std::min<Eigen::Index>(t.weights.size(), steps + 1));
     vec_b_.noalias() = sim.x.leftCols(len) * t.weights.head(len);
     const double sum = t.weights.head(len).sum();
     for (int j = 0; j < num_tunables(); ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      gradient(j) += d.dc.row(t.row).dot(vec_b_) + d.dd(t.row, input) * sum;
+      double dc_x = 0.0;
+      for (int p = 0; p < nx; ++p) dc_x += d.dc(t.row, sim.states[p]) * vec_b_(p);
+      gradient(j) += dc_x + d.dd(t.row, input) * sum;
     }
   }
 }
@@ -596,37 +754,49 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
     }
     kmax = std::max(kmax, k);
   }
-  // mu_i = (A^T)^i c^T: the adjoint of one output sample, shared by every
-  // sample of that output (y_k depends on x_j through mu_{k-1-j}).
   ++stats_.adjoint_passes;
   ModelCache& c = *models_[model];
-  lambda_.resize(n, std::max(kmax, 1));
-  if (n > 0 && kmax > 0) {
-    lambda_.col(0) = sys.c().row(row).transpose();
-    for (int i = 1; i < kmax; ++i) lambda_.col(i).noalias() = sys.a().transpose() * lambda_.col(i - 1);
-  }
-  const int nr = static_cast<int>(c.da_rows.size()), nc = static_cast<int>(c.da_cols.size());
-  if (n > 0 && kmax > 0) {
-    c.lambda_sub.resize(nr, kmax);
-    for (int i = 0; i < nr; ++i) c.lambda_sub.row(i) = lambda_.row(c.da_rows[i]).head(kmax);
-  }
+  const int nx = static_cast<int>(sim.states.size());
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const int k = samples[s];
     for (int j = 0; j < np; ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      gradients(j, s) = d.dd(row, input) + (n > 0 ? d.dc.row(row).dot(sim.x.col(k)) : 0.0);
+      double dc_x = 0.0;
+      for (int p = 0; p < nx; ++p) dc_x += d.dc(row, sim.states[p]) * sim.x(p, k);
+      gradients(j, s) = d.dd(row, input) + dc_x;
     }
-    if (k == 0 || n == 0) continue;
-    // G = sum_{i<k} mu_i x_{k-1-i}^T, on dA's sub-block only.
+  }
+  if (n == 0 || kmax == 0) return;
+  // mu_i = (A^T)^i c^T on the states that reach the output: the adjoint of
+  // one output sample, shared by every sample of that output (y_k depends
+  // on x_j through mu_{k-1-j}).
+  c.rows.assign(1, row);
+  observe(c, sys, c.rows);
+  select_adjoint_block(c, sim.states);
+  const int no = static_cast<int>(c.observed.size());
+  lambda_.resize(no, kmax);
+  for (int p = 0; p < no; ++p) lambda_(p, 0) = sys.c()(row, c.observed[p]);
+  for (int i = 1; i < kmax; ++i) lambda_.col(i).noalias() = c.at_observed * lambda_.col(i - 1);
+  const int nr = static_cast<int>(c.sel_rows.size()), nc = static_cast<int>(c.sel_cols.size());
+  c.lambda_sub.resize(nr, kmax);
+  for (int i = 0; i < nr; ++i) {
+    c.lambda_sub.row(i) = lambda_.row(c.observed_pos[c.da_rows[c.sel_rows[i]]]).head(kmax);
+  }
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const int k = samples[s];
+    if (k == 0) continue;
+    // G = sum_{i<k} mu_i x_{k-1-i}^T, on the kept part of dA's sub-block.
     c.x_sub.resize(nc, k);
     for (int i = 0; i < k; ++i) {
-      for (int q = 0; q < nc; ++q) c.x_sub(q, i) = sim.x(c.da_cols[q], k - 1 - i);
+      for (int q = 0; q < nc; ++q) c.x_sub(q, i) = sim.x(c.reached_pos[c.da_cols[c.sel_cols[q]]], k - 1 - i);
     }
     c.g_sub.noalias() = c.lambda_sub.leftCols(k) * c.x_sub.transpose();
     vec_a_ = lambda_.leftCols(k).rowwise().sum();
     for (int j = 0; j < np; ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      gradients(j, s) += sparse_inner(c.da_entries[j], c.g_sub) + d.db.col(input).dot(vec_a_);
+      double db_mu = 0.0;
+      for (int p = 0; p < no; ++p) db_mu += d.db(c.observed[p], input) * vec_a_(p);
+      gradients(j, s) += sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) + db_mu;
     }
   }
 }
@@ -636,6 +806,9 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
   const ClosedLoopModel& loop = closed_loop(model, gradient != nullptr);
   eigen(model);
   ModelCache& c = *models_[model];
+  if (input < 0 || input >= num_union_inputs()) {
+    throw InputError(fmt::format("goal context: time-domain input index {} out of range", input));
+  }
   if (gradient != nullptr) gradient->setZero(num_tunables());
   if (!c.stable) return false;
   const StateSpace& sys = loop.system;
@@ -649,21 +822,50 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
     }
     return true;
   }
-  if (c.lu_version != version_) {
-    c.i_minus_a.compute(Eigen::MatrixXd::Identity(n, n) - sys.a());
-    c.lu_version = version_;
+  // x_ss = (I - A)^-1 b is zero outside the reachable states; on them it
+  // solves the reachable block.
+  ensure_reach(model, input);
+  ModelCache::Reach& r = c.reach[input];
+  const std::vector<int>& states = c.steps[input].states;
+  const int nx = static_cast<int>(states.size());
+  if (r.lu_version != version_) {
+    r.i_minus_a.compute(Eigen::MatrixXd::Identity(nx, nx) - r.a);
+    r.lu_version = version_;
   }
-  if (!(c.i_minus_a.rcond() > 1e-13)) return false;
-  vec_b_ = c.i_minus_a.solve(sys.b().col(input));  // x_ss
-  value = sys.c().row(row).dot(vec_b_) + sys.d()(row, input);
+  if (nx > 0 && !(r.i_minus_a.rcond() > 1e-13)) return false;
+  if (nx > 0) {
+    vec_b_ = r.i_minus_a.solve(r.b);  // x_ss
+  } else {
+    vec_b_.resize(0);
+  }
+  value = sys.d()(row, input) + (nx > 0 ? r.c.row(row).dot(vec_b_) : 0.0);
   if (gradient != nullptr) {
-    vec_a_ = c.i_minus_a.transpose().solve(sys.c().row(row).transpose());  // mu
+    // mu = (I - A)^-T c^T, zero outside the states that reach the output.
+    c.rows.assign(1, row);
+    observe(c, sys, c.rows);
+    select_adjoint_block(c, states);
+    const int no = static_cast<int>(c.observed.size());
+    Eigen::VectorXd& mu = c.mu;
+    mu.setZero(no);
+    if (no > 0) {
+      c.rhs.resize(no);
+      for (int p = 0; p < no; ++p) c.rhs(p) = sys.c()(row, c.observed[p]);
+      c.observed_block = -c.at_observed;  // (I - A)^T on the co-reachable block
+      c.observed_block.diagonal().array() += 1.0;
+      c.observed_lu.compute(c.observed_block);
+      mu = c.observed_lu.solve(c.rhs);
+    }
     for (int j = 0; j < num_tunables(); ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
       double mu_da_x = 0.0;  // mu^T dA x_ss over dA's nonzero entries
-      for (const auto& e : c.da_entries[j]) mu_da_x += e.value * vec_a_(e.row) * vec_b_(e.col);
-      (*gradient)(j) = d.dc.row(row).dot(vec_b_) + d.dd(row, input) + mu_da_x +
-                       vec_a_.dot(d.db.col(input));
+      for (const auto& e : c.da_entries[j]) {
+        const int p = c.observed_pos[e.row], q = c.reached_pos[e.col];
+        if (p >= 0 && q >= 0) mu_da_x += e.value * mu(p) * vec_b_(q);
+      }
+      double dc_x = 0.0, mu_db = 0.0;
+      for (int q = 0; q < nx; ++q) dc_x += d.dc(row, states[q]) * vec_b_(q);
+      for (int p = 0; p < no; ++p) mu_db += mu(p) * d.db(c.observed[p], input);
+      (*gradient)(j) = dc_x + d.dd(row, input) + mu_da_x + mu_db;
     }
   }
   return true;

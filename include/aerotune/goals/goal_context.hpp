@@ -17,6 +17,10 @@
 //   Gradients of time-domain functionals come from adjoint (backward) passes
 //   over the stored simulation: one pass per objective, then
 //   <dA, sum_k lambda_{k+1} x_k^T> per parameter, one matrix product.
+//   Simulations run on the states the input reaches, adjoints on the states
+//   that reach the outputs (from the closed loop's nonzero pattern at the
+//   current parameters; the other states' values or adjoints are exactly
+//   zero): on the reference loop a yaw command reaches 9 of 34 states.
 //
 // Usage: set parameters on the Architecture, call prepare(), evaluate the
 // goals. Requests are registered by the goals on first use (the first
@@ -87,11 +91,14 @@ struct ClosedLoopModel {
 };
 
 // A unit-step simulation: step on one union input at k = 0, samples
-// k = 0..steps (both ends). Column k of x is the state x_k (before the
-// update), column k of y the union outputs y_k = C x_k + D e_input.
+// k = 0..steps (both ends). Column k of y holds the union outputs
+// y_k = C x_k + D e_input. Only the states the input reaches are simulated
+// (the others stay exactly zero): row i of x is state states[i], column k
+// its value x_k (before the update).
 struct StepSimulation {
-  Eigen::MatrixXd x;  // states x (steps + 1)
-  Eigen::MatrixXd y;  // union outputs x (steps + 1)
+  std::vector<int> states;  // reachable states, ascending
+  Eigen::MatrixXd x;        // states.size() x (steps + 1)
+  Eigen::MatrixXd y;        // union outputs x (steps + 1)
 };
 
 // Eigenvalues of a model's closed-loop state matrix.
@@ -217,6 +224,15 @@ class GoalContext {
   void sync_model_architectures();
   ModelCache& model_cache(int model);
   void index_derivatives(ModelCache& cache);
+  // Time-domain sparsity (see the file comment): A's nonzero pattern, the
+  // reachable block of one input, the co-reachable states of some output
+  // rows (into cache.observed, with A's transposed block on them), and the
+  // part of dA's sub-block an adjoint over cache.observed and a simulation
+  // over `x_states` can touch.
+  void ensure_pattern(ModelCache& cache, const StateSpace& sys);
+  void ensure_reach(int model, int input);
+  void observe(ModelCache& cache, const StateSpace& sys, const std::vector<int>& rows);
+  void select_adjoint_block(ModelCache& cache, const std::vector<int>& x_states);
 
   const Architecture& architecture_;
   GoalContextOptions options_;
