@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 
 #include "aerotune/error.hpp"
 
@@ -27,6 +29,8 @@ void validate_grid(const std::vector<double>& grid) {
   }
 }
 
+constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt(5)) / 2
+
 // Brent's minimisation (parabolic interpolation safeguarded by golden
 // section) of f on [a, b], starting from the interior or end point x with
 // known value fx. Absolute tolerance `xtol` in x. Returns the best point.
@@ -39,7 +43,6 @@ struct Minimum {
 template <typename F>
 Minimum brent_minimize(const F& f, double a, double b, double x, double fx, double xtol,
                        int max_evaluations) {
-  constexpr double kGolden = 0.3819660112501051;  // (3 - sqrt(5)) / 2
   double w = x, v = x, fw = fx, fv = fx;
   double d = 0.0, e = 0.0;
   int evaluations = 0;
@@ -106,6 +109,60 @@ Minimum brent_minimize(const F& f, double a, double b, double x, double fx, doub
   return {x, fx, evaluations};
 }
 
+// Successive parabolic interpolation for the maximum of f bracketed by
+// x1 < x2 < x3 with f2 >= f1, f2 >= f3 (three grid points: no evaluation
+// to start). Each step evaluates the vertex of the parabola through the
+// bracket and keeps the best point with a lower one on each side; it stops
+// once a step moves the best point by less than `xtol`, as the error after a
+// step of size d is o(d) (superlinear convergence on a smooth peak). A
+// vertex outside the bracket, at a bracket point or from a parabola that is
+// not concave falls back to a golden-section step into the larger side.
+// About 4-6 evaluations to 1e-7 from a 2 % grid, where Brent's method
+// (which must also shrink the bracket) needs 8-12; max_evaluations bounds
+// the rest.
+Minimum parabolic_maximize(const std::function<double(double)>& f, double x1, double f1,
+                           double x2, double f2, double x3, double f3, double xtol,
+                           int max_evaluations) {
+  int evaluations = 0;
+  while (evaluations < max_evaluations && x3 - x1 > 2.0 * xtol) {
+    const double d21 = x2 - x1, d23 = x2 - x3;
+    const double p = d21 * d21 * (f2 - f3) - d23 * d23 * (f2 - f1);
+    const double q = d21 * (f2 - f3) - d23 * (f2 - f1);
+    // Vertex x2 - p / (2 q); the parabola is concave (a maximum) when q > 0
+    // for a bracket with f2 above both ends.
+    double u = q > 0.0 ? x2 - 0.5 * p / q : std::numeric_limits<double>::quiet_NaN();
+    if (!(u > x1 + 0.5 * xtol && u < x3 - 0.5 * xtol)) {
+      u = (x3 - x2 > x2 - x1) ? x2 + kGolden * (x3 - x2) : x2 - kGolden * (x2 - x1);
+    } else if (std::abs(u - x2) < 0.5 * xtol) {
+      // Converged to the best point itself: probe just beside it, on the
+      // side the parabola leans to, to confirm.
+      u = x2 + (u >= x2 ? 0.5 * xtol : -0.5 * xtol);
+    }
+    const double fu = f(u);
+    ++evaluations;
+    const double step = std::abs(u - x2);
+    if (fu >= f2) {
+      if (u > x2) {
+        x1 = x2;
+        f1 = f2;
+      } else {
+        x3 = x2;
+        f3 = f2;
+      }
+      x2 = u;
+      f2 = fu;
+    } else if (u > x2) {
+      x3 = u;
+      f3 = fu;
+    } else {
+      x1 = u;
+      f1 = fu;
+    }
+    if (step <= xtol) break;
+  }
+  return {x2, f2, evaluations};
+}
+
 FrequencyPeak refine_peak(const FrequencyValueFunction& value, const std::vector<double>& grid,
                           const std::vector<double>& values, int i,
                           const PeakSearchOptions& options) {
@@ -123,7 +180,19 @@ FrequencyPeak refine_peak(const FrequencyValueFunction& value, const std::vector
     return std::isnan(v) ? std::numeric_limits<double>::infinity() : -v;
   };
   Minimum best{};
-  if (lo > 0.0) {
+  if (lo > 0.0 && i > 0 && i + 1 < n && values[i - 1] <= values[i] && values[i + 1] <= values[i] &&
+      std::isfinite(values[i - 1]) && std::isfinite(values[i + 1])) {
+    // An interior grid peak: its neighbours bracket it already.
+    const std::function<double(double)> in_log = [&value](double x) {
+      const double v = value(std::exp(x));
+      return std::isnan(v) ? -std::numeric_limits<double>::infinity() : v;
+    };
+    best = parabolic_maximize(in_log, std::log(lo), values[i - 1], std::log(grid[i]), values[i],
+                              std::log(hi), values[i + 1], options.frequency_rel_tol,
+                              options.max_evaluations_per_peak);
+    best.x = std::exp(best.x);
+    best.fx = -best.fx;  // as Brent's minimum of -value below
+  } else if (lo > 0.0) {
     // Log-frequency: the grids are log-spaced and resonances are symmetric in log w.
     auto in_log = [&negated](double x) { return negated(std::exp(x)); };
     best = brent_minimize(in_log, std::log(lo), std::log(hi), std::log(grid[i]), -values[i],

@@ -19,13 +19,18 @@ using FrequencyValueFunction = std::function<double(double w_rad_s)>;
 using FrequencyResponseFunction = std::function<std::complex<double>(double w_rad_s)>;
 
 struct PeakSearchOptions {
-  // Refinement of a peak stops when its bracket is narrower than
+  // Refinement of a peak stops when it has located the peak to within
   // frequency_rel_tol * w (dimensionless, relative in frequency). The value
-  // error is second order in it: 1e-8 puts even a zeta = 0.001 resonance's
-  // peak within 1e-10 relative (0.01 dB is 1.2e-3 relative).
-  double frequency_rel_tol = 1e-8;
-  // Most function evaluations spent refining one peak (Brent's method needs
-  // about 10-40 for the default tolerance).
+  // error is second order in it: 1e-7 puts even a zeta = 0.001 resonance's
+  // peak within 1e-8 relative (0.01 dB is 1.2e-3 relative); a gradient's
+  // error is first order, ~frequency_rel_tol / zeta relative. Much below
+  // 1e-7 the search is down to rounding: near the peak f changes by
+  // ~f (dw/w)^2 / zeta^2, which the parabola resolves only while dw/w is
+  // above about sqrt(machine epsilon) = 1.5e-8.
+  double frequency_rel_tol = 1e-7;
+  // Most function evaluations spent refining one peak (about 4-6 for an
+  // interior peak at the default tolerance, 10-40 for Brent's method at a
+  // grid end).
   int max_evaluations_per_peak = 100;
 };
 
@@ -39,9 +44,12 @@ struct FrequencyPeak {
 // Every local maximum of `value` on the ascending grid (rad/s), refined on
 // the exact function. A grid point is a local peak when it exceeds its left
 // neighbour and is not below its right one (the grid ends count, with their
-// single neighbour). Each peak is refined by Brent's parabolic /
-// golden-section search on [w_{i-1}, w_{i+1}] (log-frequency when w > 0);
-// the result is never below the grid value. Peaks are sorted by frequency.
+// single neighbour). Each peak is refined on [w_{i-1}, w_{i+1}]
+// (log-frequency when w > 0): an interior one by successive parabolic
+// interpolation starting from its two neighbours' values (golden-section
+// safeguarded; 4-6 evaluations), an end one by Brent's parabolic /
+// golden-section search; the result is never below the grid value. Peaks
+// are sorted by frequency.
 // A grid value of +inf is a peak at that point, reported without refinement.
 // Throws InputError for a grid that is empty, not finite, negative or not
 // strictly ascending, NumericalError if `value` is NaN on the grid.
