@@ -53,30 +53,42 @@ class SmallLu {
       }
     }
   }
-  // x = M^-1 rhs, into x (resized once).
-  template <typename Rhs>
-  void solve(const Rhs& rhs, Eigen::MatrixXcd& x) const {
+  // Columns `cols[0..ncols)` of x = M^-1 rhs (x sized n x rhs.cols() once;
+  // the other columns are left as they were).
+  void solve_columns(const Eigen::MatrixXcd& rhs, const int* cols, int ncols,
+                     Eigen::MatrixXcd& x) const {
     const Eigen::Index n = lu_.rows();
-    x = rhs;
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Eigen::Index p = perm_[static_cast<std::size_t>(k)];
-      if (p != k) x.row(k).swap(x.row(p));
-    }
-    for (Eigen::Index c = 0; c < x.cols(); ++c) {
-      for (Eigen::Index i = 1; i < n; ++i) {
-        cd sum = x(i, c);
-        for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(lu_(i, j), x(j, c));
-        x(i, c) = sum;
-      }
-      for (Eigen::Index i = n - 1; i >= 0; --i) {
-        cd sum = x(i, c);
-        for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(lu_(i, j), x(j, c));
-        x(i, c) = complex_mul(sum, inverse_diagonal_(i));
-      }
-    }
+    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
+    for (int q = 0; q < ncols; ++q) solve_column(rhs.col(cols[q]).data(), x.col(cols[q]).data());
+  }
+  // x = M^-1 rhs for every column.
+  void solve(const Eigen::MatrixXcd& rhs, Eigen::MatrixXcd& x) const {
+    const Eigen::Index n = lu_.rows();
+    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
+    for (Eigen::Index c = 0; c < rhs.cols(); ++c) solve_column(rhs.col(c).data(), x.col(c).data());
   }
 
  private:
+  // One column: row interchanges, then forward and back substitution.
+  void solve_column(const cd* b, cd* x) const {
+    const Eigen::Index n = lu_.rows();
+    for (Eigen::Index i = 0; i < n; ++i) x[i] = b[i];
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Index p = perm_[static_cast<std::size_t>(k)];
+      if (p != k) std::swap(x[k], x[p]);
+    }
+    for (Eigen::Index i = 1; i < n; ++i) {
+      cd sum = x[i];
+      for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(lu_(i, j), x[j]);
+      x[i] = sum;
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      cd sum = x[i];
+      for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(lu_(i, j), x[j]);
+      x[i] = complex_mul(sum, inverse_diagonal_(i));
+    }
+  }
+
   Eigen::MatrixXcd lu_;
   Eigen::VectorXcd inverse_diagonal_;
   std::vector<int> perm_;
@@ -90,20 +102,27 @@ struct ClosedLoopFrequencyResponse::Impl {
   std::vector<int> injection;  // source column injected at each signal, -1 none
   std::vector<int> measured;
   // The controller program: one step per used controller output port, in
-  // frequency order, with its input signals flattened.
+  // frequency order, with its input signals flattened. A block-driven input
+  // some step reads before the step that writes it (possible only through a
+  // structurally zero dependence) reads zero: it is left out of the list.
   struct Step {
     int block = 0, port = 0, signal = 0;
-    int first_input = 0, num_inputs = 0;  // into step_inputs
+    int first_input = 0, num_inputs = 0;  // into input_signal / input_port
   };
   std::vector<Step> steps;
-  std::vector<int> step_inputs;
+  std::vector<int> input_signal, input_port;  // per step input: its signal, its block input
   std::vector<int> active_blocks;  // blocks with a used output (their response is needed)
-  // Block-driven signals some step reads before the step that writes them
-  // (possible only through a structurally zero dependence): they read zero.
-  std::vector<int> stale_rows;
+  // Structural pattern: the columns of [v; y] a signal's row can be nonzero
+  // in, sorted: cols[col_begin[s] .. col_begin[s + 1]), the y columns from
+  // col_y[s]. Each axis of a cascaded loop sees a few sources only, so the
+  // row operations run over a few columns instead of the full width. The
+  // other entries of rows and drows stay exactly zero; skipping them skips
+  // only additions of zero, so the values are those of the dense sweep.
+  std::vector<int> col_begin, col_y, cols;
   // Per block: the steps whose rows depend on that block's parameters.
   std::vector<std::vector<int>> affected;
   const std::vector<int>* dirty = nullptr;  // steps the last derivative pass wrote
+  std::vector<char> dhot;                   // signal's drows row written by the last pass
   // plant_grid[m][k]: plant response (plant_outputs x plant_inputs) at grid point k.
   std::vector<std::vector<Eigen::MatrixXcd>> plant_grid;
   // Per model: the plant restricted to the diagram's plant channels (so an
@@ -117,17 +136,30 @@ struct ClosedLoopFrequencyResponse::Impl {
   RowMatrix rows, drows;
   std::vector<Eigen::MatrixXcd> g;  // per block response at the current z
   Eigen::MatrixXcd dg;
-  Eigen::MatrixXcd u_rows, m_mat, du_rows, dx, dy, tmp;
+  Eigen::MatrixXcd u_rows, m_mat, dx, dy, tmp;
+  // Whether the requested outputs see the plant at all (some measured row
+  // has a y column): if not, every output is R_mv and no closure is needed.
+  bool outputs_see_plant = false;
+  // The rows of Y = P X the closure and its derivative read: the y columns
+  // of the plant-input and measured rows; and those of the measured rows.
+  std::vector<int> y_used, y_measured;
   // Per-model closure state, kept for the derivative passes.
   std::vector<SmallLu> lu;
   std::vector<Eigen::MatrixXcd> x_mat, y_mat;
 
+  cd* row(int s) { return rows.data() + static_cast<std::ptrdiff_t>(s) * width; }
+  cd* drow(int s) { return drows.data() + static_cast<std::ptrdiff_t>(s) * width; }
+  const int* cols_of(int s) const { return cols.data() + col_begin[s]; }
+  const int* cols_end(int s) const { return cols.data() + col_begin[s + 1]; }
+  const int* ycols_of(int s) const { return cols.data() + col_y[s]; }
+
   void compile();
   void controller_pass(cd z);
   void derivative_pass(cd z, int param);
-  void factor(int m, const Eigen::MatrixXcd& p);
+  void factor(int m, const Eigen::MatrixXcd& p, const int* x_cols, int num_x_cols);
   void close(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& out);
   void close_derivative(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& dout);
+  cd paired_dot(const cd* r, int s, const Eigen::MatrixXcd& a, int c) const;
   void close_entries(int m, const Eigen::MatrixXcd& p,
                      const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out);
 
@@ -137,6 +169,10 @@ struct ClosedLoopFrequencyResponse::Impl {
   Eigen::MatrixXcd w_rows;
   std::vector<long long> w_stamp;  // close_entries call that last filled a row of w_rows
   long long entries_calls = 0;
+  // The columns of X the current evaluate_entries request reads (capacity nv).
+  std::vector<int> entry_x_cols;
+  std::vector<long long> x_col_stamp;
+  std::vector<int> all_x_cols;  // 0 .. nv-1
 };
 
 void ClosedLoopFrequencyResponse::Impl::compile() {
@@ -144,33 +180,60 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
   std::vector<bool> block_driven(ns, false), active(nb, false);
   for (const auto& port : arch->frequency_order()) {
     const int s = arch->block_output_signals(port.block)[port.port];
+    if (s >= 0) block_driven[s] = true;
+  }
+  // Structural patterns, in step order (a stale input contributes nothing).
+  std::vector<std::vector<bool>> pattern(ns, std::vector<bool>(width, false));
+  for (int s = 0; s < ns; ++s) {
+    if (arch->is_exogenous(s) && injection[s] >= 0) pattern[s][injection[s]] = true;
+  }
+  const auto& y_sig = arch->plant_output_signals();
+  for (int j = 0; j < ny; ++j) {
+    pattern[y_sig[j]][nv + j] = true;
+    if (injection[y_sig[j]] >= 0) pattern[y_sig[j]][injection[y_sig[j]]] = true;
+  }
+  std::vector<bool> written(ns, false);
+  for (const auto& port : arch->frequency_order()) {
+    const int s = arch->block_output_signals(port.block)[port.port];
     if (s < 0) continue;
     Step st;
     st.block = port.block;
     st.port = port.port;
     st.signal = s;
-    st.first_input = static_cast<int>(step_inputs.size());
+    st.first_input = static_cast<int>(input_signal.size());
     const auto& ins = arch->block_input_signals(port.block);
-    st.num_inputs = static_cast<int>(ins.size());
-    step_inputs.insert(step_inputs.end(), ins.begin(), ins.end());
+    for (std::size_t i = 0; i < ins.size(); ++i) {
+      const int in = ins[i];
+      if (block_driven[in] && !written[in]) continue;  // stale: reads zero
+      input_signal.push_back(in);
+      input_port.push_back(static_cast<int>(i));
+      for (int c = 0; c < width; ++c) {
+        if (pattern[in][c]) pattern[s][c] = true;
+      }
+    }
+    if (injection[s] >= 0) pattern[s][injection[s]] = true;
+    st.num_inputs = static_cast<int>(input_signal.size()) - st.first_input;
     steps.push_back(st);
-    block_driven[s] = true;
+    written[s] = true;
     active[port.block] = true;
   }
   for (int b = 0; b < nb; ++b) {
     if (active[b]) active_blocks.push_back(b);
   }
-  std::vector<bool> written(ns, false), stale(ns, false);
-  for (const Step& st : steps) {
-    for (int i = 0; i < st.num_inputs; ++i) {
-      const int in = step_inputs[st.first_input + i];
-      if (block_driven[in] && !written[in] && !stale[in]) {
-        stale[in] = true;
-        stale_rows.push_back(in);
-      }
+  col_begin.assign(ns + 1, 0);
+  col_y.assign(ns, 0);
+  for (int s = 0; s < ns; ++s) {
+    col_begin[s] = static_cast<int>(cols.size());
+    col_y[s] = -1;
+    for (int c = 0; c < width; ++c) {
+      if (!pattern[s][c]) continue;
+      if (c >= nv && col_y[s] < 0) col_y[s] = static_cast<int>(cols.size());
+      cols.push_back(c);
     }
-    written[st.signal] = true;
+    if (col_y[s] < 0) col_y[s] = static_cast<int>(cols.size());
   }
+  col_begin[ns] = static_cast<int>(cols.size());
+
   affected.resize(nb);
   std::vector<bool> hot(ns);
   for (int b = 0; b < nb; ++b) {
@@ -178,39 +241,53 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
     for (std::size_t q = 0; q < steps.size(); ++q) {
       const Step& st = steps[q];
       bool dep = st.block == b;
-      for (int i = 0; i < st.num_inputs && !dep; ++i) dep = hot[step_inputs[st.first_input + i]];
+      for (int i = 0; i < st.num_inputs && !dep; ++i) dep = hot[input_signal[st.first_input + i]];
       if (!dep) continue;
       hot[st.signal] = true;
       affected[b].push_back(static_cast<int>(q));
     }
   }
+  dhot.assign(ns, 0);
   // The source rows never change.
   rows.setZero(ns, width);
   drows.setZero(ns, width);
   for (int s = 0; s < ns; ++s) {
     if (arch->is_exogenous(s) && injection[s] >= 0) rows(s, injection[s]) = 1.0;
   }
-  const auto& y_sig = arch->plant_output_signals();
   for (int j = 0; j < ny; ++j) {
     rows(y_sig[j], nv + j) = 1.0;
     if (injection[y_sig[j]] >= 0) rows(y_sig[j], injection[y_sig[j]]) += 1.0;
+  }
+
+  std::vector<bool> y_use(ny, false), y_meas(ny, false);
+  for (int s : measured) {
+    for (const int* c = ycols_of(s); c != cols_end(s); ++c) y_use[*c - nv] = y_meas[*c - nv] = true;
+    if (ycols_of(s) != cols_end(s)) outputs_see_plant = true;
+  }
+  for (int s : arch->plant_input_signals()) {
+    for (const int* c = ycols_of(s); c != cols_end(s); ++c) y_use[*c - nv] = true;
+  }
+  for (int t = 0; t < ny; ++t) {
+    if (y_use[t]) y_used.push_back(t);
+    if (y_meas[t]) y_measured.push_back(t);
   }
 }
 
 void ClosedLoopFrequencyResponse::Impl::controller_pass(cd z) {
   const auto& blocks = arch->diagram().blocks;
-  for (int s : stale_rows) rows.row(s).setZero();
   for (int b : active_blocks) blocks[b].block->frequency_response(z, g[b]);
   for (const Step& st : steps) {
     const Eigen::MatrixXcd& gb = g[st.block];
-    const int* ins = step_inputs.data() + st.first_input;
-    auto row = rows.row(st.signal);
-    row.setZero();
-    for (int i = 0; i < st.num_inputs; ++i) {
-      const cd gij = gb(st.port, i);
-      if (gij != 0.0) row += gij * rows.row(ins[i]);
+    cd* r = row(st.signal);
+    for (const int* c = cols_of(st.signal); c != cols_end(st.signal); ++c) r[*c] = 0.0;
+    for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
+      const cd gij = gb(st.port, input_port[k]);
+      if (gij == 0.0) continue;
+      const int in = input_signal[k];
+      const cd* src = row(in);
+      for (const int* c = cols_of(in); c != cols_end(in); ++c) r[*c] += complex_mul(gij, src[*c]);
     }
-    if (injection[st.signal] >= 0) rows(st.signal, injection[st.signal]) += 1.0;
+    if (injection[st.signal] >= 0) r[injection[st.signal]] += 1.0;
   }
 }
 
@@ -221,66 +298,94 @@ void ClosedLoopFrequencyResponse::Impl::derivative_pass(cd z, int param) {
   const ParameterRef& ref = arch->parameter_ref(param);
   arch->diagram().blocks[ref.block].block->frequency_response_derivative(z, ref.local, dg);
   if (dirty != nullptr) {
-    for (int q : *dirty) drows.row(steps[q].signal).setZero();
+    for (int q : *dirty) {
+      const int s = steps[q].signal;
+      cd* d = drow(s);
+      for (const int* c = cols_of(s); c != cols_end(s); ++c) d[*c] = 0.0;
+      dhot[s] = 0;
+    }
   }
   const std::vector<int>& todo = affected[ref.block];
   for (int q : todo) {
     const Step& st = steps[q];
     const Eigen::MatrixXcd& gb = g[st.block];
-    const int* ins = step_inputs.data() + st.first_input;
-    auto row = drows.row(st.signal);
+    cd* d = drow(st.signal);
     const bool own = st.block == ref.block;
-    for (int i = 0; i < st.num_inputs; ++i) {
-      const cd gij = gb(st.port, i);
-      if (gij != 0.0) row += gij * drows.row(ins[i]);
+    for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
+      const int in = input_signal[k];
+      const cd gij = gb(st.port, input_port[k]);
+      if (gij != 0.0 && dhot[in]) {
+        const cd* src = drow(in);
+        for (const int* c = cols_of(in); c != cols_end(in); ++c) d[*c] += complex_mul(gij, src[*c]);
+      }
       if (own) {
-        const cd dgij = dg(st.port, i);
-        if (dgij != 0.0) row += dgij * rows.row(ins[i]);
+        const cd dgij = dg(st.port, input_port[k]);
+        if (dgij != 0.0) {
+          const cd* src = row(in);
+          for (const int* c = cols_of(in); c != cols_end(in); ++c) {
+            d[*c] += complex_mul(dgij, src[*c]);
+          }
+        }
       }
     }
+    dhot[st.signal] = 1;
   }
   dirty = &todo;
 }
 
-// M = I - U_y P for one model, its factorisation and X = M^-1 U_v. Plain
-// loops: Eigen's product dispatch costs more than the arithmetic at these
-// sizes.
-void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p) {
+// M = I - U_y P for one model, its factorisation and the columns `x_cols`
+// of X = M^-1 U_v. Plain loops over the rows' patterns: Eigen's product
+// dispatch costs more than the arithmetic at these sizes.
+void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p,
+                                               const int* x_cols, int num_x_cols) {
   const auto& u_sig = arch->plant_input_signals();
   for (int i = 0; i < nu; ++i) {
-    const cd* uy = rows.row(u_sig[i]).data() + nv;
+    const int s = u_sig[i];
+    const cd* r = row(s);
+    const int* y0 = ycols_of(s);
+    const int* y1 = cols_end(s);
     for (int j = 0; j < nu; ++j) {
       cd sum = i == j ? cd(1.0) : cd(0.0);
-      for (int t = 0; t < ny; ++t) sum -= complex_mul(uy[t], p(t, j));
+      for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], p(*c - nv, j));
       m_mat(i, j) = sum;
     }
-    u_rows.row(i).head(nv) = rows.row(u_sig[i]).head(nv);
+    for (int c = 0; c < nv; ++c) u_rows(i, c) = r[c];
   }
   lu[m].compute(m_mat);
-  lu[m].solve(u_rows.leftCols(nv), x_mat[m]);
+  lu[m].solve_columns(u_rows, x_cols, num_x_cols, x_mat[m]);
 }
 
 // Closure for one model with plant response p (ny x nu):
 // u = (I - U_y P)^-1 U_v v;  out = R_mv + R_my P X.
 void ClosedLoopFrequencyResponse::Impl::close(int m, const Eigen::MatrixXcd& p,
                                               Eigen::MatrixXcd& out) {
-  factor(m, p);
+  out.resize(static_cast<Eigen::Index>(measured.size()), nv);
+  if (!outputs_see_plant) {
+    for (std::size_t k = 0; k < measured.size(); ++k) {
+      const cd* r = row(measured[k]);
+      for (int c = 0; c < nv; ++c) out(static_cast<Eigen::Index>(k), c) = r[c];
+    }
+    return;
+  }
+  factor(m, p, all_x_cols.data(), nv);
   const Eigen::MatrixXcd& x = x_mat[m];
   Eigen::MatrixXcd& y = y_mat[m];
   y.resize(ny, nv);
   for (int c = 0; c < nv; ++c) {
-    for (int t = 0; t < ny; ++t) {
+    for (int t : y_used) {
       cd sum(0.0);
       for (int j = 0; j < nu; ++j) sum += complex_mul(p(t, j), x(j, c));
       y(t, c) = sum;
     }
   }
-  out.resize(static_cast<Eigen::Index>(measured.size()), nv);
   for (std::size_t k = 0; k < measured.size(); ++k) {
-    const cd* r = rows.row(measured[k]).data();
+    const int s = measured[k];
+    const cd* r = row(s);
     for (int c = 0; c < nv; ++c) {
       cd sum = r[c];
-      for (int t = 0; t < ny; ++t) sum += complex_mul(r[nv + t], y(t, c));
+      for (const int* t = ycols_of(s); t != cols_end(s); ++t) {
+        sum += complex_mul(r[*t], y(*t - nv, c));
+      }
       out(static_cast<Eigen::Index>(k), c) = sum;
     }
   }
@@ -289,29 +394,93 @@ void ClosedLoopFrequencyResponse::Impl::close(int m, const Eigen::MatrixXcd& p,
 // Derivative of the closure, after close() for the same model (lu, x_mat,
 // y_mat valid) and derivative_pass() (drows valid):
 // dX = M^-1 (dU_v + dU_y P X),  dout = dR_mv + dR_my Y + R_my P dX.
+// Rows of drows the pass did not write are zero and skipped.
 void ClosedLoopFrequencyResponse::Impl::close_derivative(int m, const Eigen::MatrixXcd& p,
                                                          Eigen::MatrixXcd& dout) {
-  const auto& u_sig = arch->plant_input_signals();
-  for (int i = 0; i < nu; ++i) du_rows.row(i) = drows.row(u_sig[i]);
-  tmp.noalias() = du_rows.rightCols(ny).lazyProduct(y_mat[m]);
-  tmp += du_rows.leftCols(nv);
-  lu[m].solve(tmp, dx);
-  dy.noalias() = p.lazyProduct(dx);
   dout.resize(static_cast<Eigen::Index>(measured.size()), nv);
-  for (std::size_t k = 0; k < measured.size(); ++k) {
-    dout.row(k) = drows.row(measured[k]).leftCols(nv);
-    dout.row(k).noalias() += drows.row(measured[k]).rightCols(ny).lazyProduct(y_mat[m]);
-    dout.row(k).noalias() += rows.row(measured[k]).rightCols(ny).lazyProduct(dy);
+  if (!outputs_see_plant) {  // R_my = 0, hence dR_my = 0: dout = dR_mv
+    for (std::size_t k = 0; k < measured.size(); ++k) {
+      const cd* d = drow(measured[k]);
+      for (int c = 0; c < nv; ++c) dout(static_cast<Eigen::Index>(k), c) = d[c];
+    }
+    return;
   }
+  const auto& u_sig = arch->plant_input_signals();
+  const Eigen::MatrixXcd& y = y_mat[m];
+  bool any = false;
+  for (int i = 0; i < nu; ++i) {
+    const int s = u_sig[i];
+    if (!dhot[s]) {
+      for (int c = 0; c < nv; ++c) tmp(i, c) = 0.0;
+      continue;
+    }
+    any = true;
+    const cd* d = drow(s);
+    for (int c = 0; c < nv; ++c) {
+      cd sum(0.0);
+      for (const int* t = ycols_of(s); t != cols_end(s); ++t) sum += complex_mul(d[*t], y(*t - nv, c));
+      tmp(i, c) = sum + d[c];
+    }
+  }
+  if (any) {
+    lu[m].solve(tmp, dx);
+    for (int c = 0; c < nv; ++c) {
+      for (int t : y_measured) {
+        cd sum(0.0);
+        for (int j = 0; j < nu; ++j) sum += complex_mul(p(t, j), dx(j, c));
+        dy(t, c) = sum;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < measured.size(); ++k) {
+    const int s = measured[k];
+    const bool hot = dhot[s] != 0;
+    cd* o = &dout(static_cast<Eigen::Index>(k), 0);
+    const Eigen::Index stride = dout.rows();
+    for (int c = 0; c < nv; ++c) {
+      cd sum = hot ? drow(s)[c] : cd(0.0);
+      if (hot) sum += paired_dot(drow(s), s, y, c);
+      if (any) sum += paired_dot(row(s), s, dy, c);
+      o[c * stride] = sum;
+    }
+  }
+}
+
+// sum_t r[nv + t] a(t, c) over the y columns of signal s's pattern, summed
+// in the order of Eigen's vectorised inner product (the even and the odd
+// terms apart, then the last of an odd count), which the dense closure used:
+// so the derivative is the dense one bit for bit.
+cd ClosedLoopFrequencyResponse::Impl::paired_dot(const cd* r, int s, const Eigen::MatrixXcd& a,
+                                                 int c) const {
+  const int paired = ny & ~1;
+  cd even(0.0), odd(0.0), last(0.0);
+  for (const int* t = ycols_of(s); t != cols_end(s); ++t) {
+    const int i = *t - nv;
+    const cd term = complex_mul(r[*t], a(i, c));
+    if (i >= paired) {
+      last = term;
+    } else if (i % 2 == 0) {
+      even += term;
+    } else {
+      odd += term;
+    }
+  }
+  cd sum = even + odd;
+  if (ny % 2 == 1) sum += last;
+  return sum;
 }
 
 // Selected entries of the closure: with X = M^-1 U_v (M = I - U_y P),
 // entry (o, i) = R_mv(o, i) + (R_my P)(o, :) X(:, i); a measured plant input
-// u_t is X(t, i) itself (u = U_v v + U_y P u gives X = U_v + U_y P X).
+// u_t is X(t, i) itself (u = U_v v + U_y P u gives X = U_v + U_y P X). An
+// output whose row has no y column is R_mv(o, i): no closure. Only the
+// columns of X in entry_x_cols (set by evaluate_entries) are solved for.
 void ClosedLoopFrequencyResponse::Impl::close_entries(
     int m, const Eigen::MatrixXcd& p, const std::vector<std::pair<int, int>>& entries,
     Eigen::MatrixXcd& out) {
-  factor(m, p);
+  if (!entry_x_cols.empty()) {
+    factor(m, p, entry_x_cols.data(), static_cast<int>(entry_x_cols.size()));
+  }
   const Eigen::MatrixXcd& x = x_mat[m];
   ++entries_calls;
   for (std::size_t e = 0; e < entries.size(); ++e) {
@@ -321,11 +490,18 @@ void ClosedLoopFrequencyResponse::Impl::close_entries(
       out(static_cast<Eigen::Index>(e), m) = x(t, i);
       continue;
     }
-    const cd* r = rows.row(measured[o]).data();
+    const int s = measured[o];
+    const cd* r = row(s);
+    if (ycols_of(s) == cols_end(s)) {
+      out(static_cast<Eigen::Index>(e), m) = r[i];
+      continue;
+    }
     if (w_stamp[o] != entries_calls) {
       for (int j = 0; j < nu; ++j) {
         cd w(0.0);
-        for (int t = 0; t < ny; ++t) w += complex_mul(r[nv + t], p(t, j));
+        for (const int* c = ycols_of(s); c != cols_end(s); ++c) {
+          w += complex_mul(r[*c], p(*c - nv, j));
+        }
         w_rows(o, j) = w;
       }
       w_stamp[o] = entries_calls;
@@ -402,12 +578,17 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   }
   im.w_rows.resize(static_cast<Eigen::Index>(im.measured.size()), im.nu);
   im.w_stamp.assign(im.measured.size(), 0);
-  im.u_rows.resize(im.nu, im.width);
+  im.u_rows.resize(im.nu, im.nv);
   im.m_mat.resize(im.nu, im.nu);
-  im.du_rows.resize(im.nu, im.width);
+  im.tmp.resize(im.nu, im.nv);
+  im.dx.resize(im.nu, im.nv);
+  im.dy.setZero(im.ny, im.nv);
   im.lu.resize(im.nm);
-  im.x_mat.resize(im.nm);
-  im.y_mat.resize(im.nm);
+  im.x_mat.assign(im.nm, Eigen::MatrixXcd::Zero(im.nu, im.nv));
+  im.y_mat.assign(im.nm, Eigen::MatrixXcd::Zero(im.ny, im.nv));
+  im.entry_x_cols.reserve(static_cast<std::size_t>(im.nv));
+  im.x_col_stamp.assign(static_cast<std::size_t>(im.nv), 0);
+  for (int c = 0; c < im.nv; ++c) im.all_x_cols.push_back(c);
 }
 
 ClosedLoopFrequencyResponse::~ClosedLoopFrequencyResponse() = default;
@@ -435,6 +616,17 @@ void ClosedLoopFrequencyResponse::evaluate_entries(int k,
     if (e.first < 0 || e.first >= num_outputs() || e.second < 0 || e.second >= num_inputs()) {
       throw InputError(fmt::format("frequency response: entry ({}, {}) outside {} x {}", e.first,
                                    e.second, num_outputs(), num_inputs()));
+    }
+  }
+  // The columns of X the entries read: an output that sees no plant reads none.
+  ++im.entries_calls;
+  im.entry_x_cols.clear();
+  for (const auto& e : entries) {
+    const int s = im.measured[e.first];
+    const bool needs_x = im.measured_input[e.first] >= 0 || im.ycols_of(s) != im.cols_end(s);
+    if (needs_x && im.x_col_stamp[e.second] != im.entries_calls) {
+      im.x_col_stamp[e.second] = im.entries_calls;
+      im.entry_x_cols.push_back(e.second);
     }
   }
   im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()));

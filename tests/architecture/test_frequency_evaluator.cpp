@@ -1,0 +1,139 @@
+// ClosedLoopFrequencyResponse's sparse paths against its dense ones and
+// against the closed-loop realisation: evaluate_entries (which solves only
+// the columns of X its entries read, and none for an output that sees no
+// plant) against evaluate() at the same point, and an evaluator whose outputs
+// see no plant (no closure at all) against the closed loop and against
+// finite differences.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <complex>
+#include <random>
+#include <utility>
+
+#include "aerotune/architecture/architecture.hpp"
+#include "aerotune/architecture/frequency_evaluator.hpp"
+#include "aerotune/lti/frequency_response.hpp"
+#include "architecture/test_helpers.hpp"
+
+namespace aerotune {
+namespace {
+
+constexpr double kTs = 0.01;
+
+void randomise(Architecture& arch, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.05, 0.5);
+  for (int i : arch.tunable_parameters()) arch.set_parameter(i, u01(rng));
+}
+
+// Outputs of every kind: plant outputs, plant inputs (X itself), inner
+// controller signals that see the plant, and feedforward signals that see
+// only their command (R_my = 0: no closure).
+const std::vector<std::string> kInputs = {"roll.cmd", "pitch.cmd", "yaw.cmd", "heave.cmd",
+                                          "dlat",     "dlon",      "phi",     "hdot"};
+const std::vector<std::string> kOutputs = {"phi",       "q",          "dlat",      "dcol",
+                                           "roll.u_ff", "pitch.u_ff", "yaw.e_rate", "heave.u_ff"};
+
+TEST(FrequencyEvaluator, EntriesMatchFullEvaluation) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 21);
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 23);
+  ClosedLoopFrequencyResponse fr(arch, kInputs, kOutputs, grid);
+  // Requests of each shape: all entries; a few scattered ones (most columns
+  // of X unused); only feedforward outputs (no column of X at all).
+  std::vector<std::vector<std::pair<int, int>>> requests(3);
+  for (int o = 0; o < fr.num_outputs(); ++o) {
+    for (int i = 0; i < fr.num_inputs(); ++i) requests[0].emplace_back(o, i);
+  }
+  requests[1] = {{0, 0}, {5, 1}, {2, 4}, {3, 3}, {7, 3}, {6, 2}, {0, 0}, {4, 6}};
+  requests[2] = {{4, 0}, {5, 1}, {7, 3}, {4, 1}};
+  std::vector<Eigen::MatrixXcd> full;
+  std::vector<Eigen::MatrixXcd> values(requests.size());
+  int compared = 0;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    // The sparse requests first, the full evaluation last: no request can
+    // read scratch a previous call left at this point.
+    for (std::size_t r : {1, 2, 0}) fr.evaluate_entries(static_cast<int>(k), requests[r], values[r]);
+    fr.evaluate(static_cast<int>(k), full);
+    for (std::size_t r = 0; r < requests.size(); ++r) {
+      const auto& request = requests[r];
+      const Eigen::MatrixXcd& entries = values[r];
+      ASSERT_EQ(entries.rows(), static_cast<Eigen::Index>(request.size()));
+      ASSERT_EQ(entries.cols(), arch.num_models());
+      for (std::size_t e = 0; e < request.size(); ++e) {
+        for (int m = 0; m < arch.num_models(); ++m) {
+          const int o = request[e].first, i = request[e].second;
+          const auto want = full[m](o, i);
+          const auto got = entries(static_cast<Eigen::Index>(e), m);
+          if (o == 4 || o == 5 || o == 7) {
+            // A feedforward output is R_mv on both paths: the same number.
+            EXPECT_EQ(got, want) << kOutputs[o] << " <- " << kInputs[i];
+          } else {
+            // The two paths round differently (a plant input is read off X;
+            // evaluate() forms R_mv + R_my P X), and a cross-axis entry is
+            // small by cancellation: relative to the whole transfer.
+            const double scale = std::max(std::abs(want), full[m].norm());
+            EXPECT_LE(std::abs(got - want), 1e-13 * scale)
+                << kOutputs[o] << " <- " << kInputs[i] << " model " << m << " w " << grid[k];
+          }
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+
+// A feedforward output sees its command only: the evaluator skips the
+// closure. Its values against the closed-loop realisation (an independent
+// path), its derivatives against finite differences.
+TEST(FrequencyEvaluator, OutputThatSeesNoPlantMatchesClosedLoop) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 5);
+  const std::vector<std::string> inputs = {"roll.cmd", "pitch.cmd"};
+  const std::vector<std::string> outputs = {"roll.u_ff", "pitch.u_ff"};
+  const std::vector<double> grid = {0.2, 3.0, 40.0, 250.0};
+  ClosedLoopFrequencyResponse fr(arch, inputs, outputs, grid);
+  std::vector<Eigen::MatrixXcd> out, plus, minus;
+  for (int m = 0; m < arch.num_models(); ++m) {
+    const StateSpace cl = arch.closed_loop(m, inputs, outputs);
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+      fr.evaluate(static_cast<int>(k), out);
+      const Eigen::MatrixXcd h = frequency_response_dense(cl, grid[k]);
+      EXPECT_LT((out[m] - h).norm() / std::max(1.0, h.norm()), 1e-10) << m << " " << grid[k];
+      EXPECT_GT(std::abs(h(0, 0)), 1e-6);   // not trivially zero
+      EXPECT_LT(std::abs(h(0, 1)), 1e-12);  // roll's filter does not see pitch's command
+      fr.evaluate_at(grid[k] * 1.3, out);
+      const Eigen::MatrixXcd h_at = frequency_response_dense(cl, grid[k] * 1.3);
+      EXPECT_LT((out[m] - h_at).norm() / std::max(1.0, h_at.norm()), 1e-10);
+    }
+  }
+  std::vector<int> params(arch.num_parameters());
+  for (int i = 0; i < arch.num_parameters(); ++i) params[i] = i;
+  std::vector<std::vector<Eigen::MatrixXcd>> dout;
+  int nonzero = 0;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    fr.evaluate_with_derivatives(static_cast<int>(k), params, out, dout);
+    for (std::size_t j = 0; j < params.size(); ++j) {
+      const double x0 = arch.parameter(params[j]).value;
+      const double h = 1e-5 * std::max(1.0, std::abs(x0));
+      arch.set_parameter(params[j], x0 + h);
+      fr.evaluate(static_cast<int>(k), plus);
+      arch.set_parameter(params[j], x0 - h);
+      fr.evaluate(static_cast<int>(k), minus);
+      arch.set_parameter(params[j], x0);
+      for (int m = 0; m < arch.num_models(); ++m) {
+        const Eigen::MatrixXcd fd = (plus[m] - minus[m]) / (2 * h);
+        if (fd.norm() < 1e-9 && dout[m][j].norm() < 1e-9) continue;
+        ++nonzero;
+        EXPECT_LT((dout[m][j] - fd).norm() / std::max(1e-8, fd.norm()), 1e-6)
+            << arch.parameter_ref(params[j]).name << " model " << m << " w " << grid[k];
+      }
+    }
+  }
+  EXPECT_GT(nonzero, 10);  // the feedforward parameters a, b, c of two axes
+}
+
+}  // namespace
+}  // namespace aerotune
