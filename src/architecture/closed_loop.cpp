@@ -85,9 +85,24 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   // signals and next states. Derivative pass for a parameter of block
   // `param_block`: d(row) = [own] (dC x + dD base(in)) + D d(row(in)), and the
   // same for the next state with (dA, dB) and B.
+  //
+  // A derivative pass touches only what lies downstream of the parameter's
+  // block (`hot` signals and states; the rest of its rows stay zero) and
+  // lists the rows it wrote in `written`, so the next pass clears only those.
+  std::vector<char> hot(ns, 0);
+  std::vector<int> written_rows, written_states;
   const auto sweep = [&](Eigen::MatrixXd& r, Eigen::MatrixXd& x_next, const Eigen::MatrixXd* base,
                          int param_block, const RealizationDerivative* der) {
     const bool value_pass = (base == nullptr);
+    if (!value_pass) {
+      for (int s : written_rows) {
+        r.row(s).setZero();
+        hot[s] = 0;
+      }
+      for (int t : written_states) x_next.row(t).setZero();
+      written_rows.clear();
+      written_states.clear();
+    }
     for (const OutputPort& port : time_order()) {
       const int idx = (port.block == kPlantNode) ? nb : port.block;
       const Node& node = nodes[idx];
@@ -98,6 +113,17 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
       const int j = (port.block == kPlantNode) ? plant_output_channels(model)[port.port] : port.port;
       const int s = (*node.out_signals)[j];
       if (s < 0) continue;
+      if (!value_pass && !own) {
+        bool reached = false;
+        for (int i = 0; i < real.num_inputs() && !reached; ++i) {
+          reached = ins[i] >= 0 && hot[ins[i]] && real.d()(j, i) != 0.0;
+        }
+        if (!reached) continue;  // its derivative row is zero
+      }
+      if (!value_pass) {
+        hot[s] = 1;
+        written_rows.push_back(s);
+      }
       r.row(s).setZero();
       if (value_pass || own) {
         const Eigen::MatrixXd& c = own ? der->dc : real.c();
@@ -123,8 +149,14 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
       const bool own = !value_pass && idx == param_block;
       const auto& ins = *node.in_signals;
       const int nx = real.num_states();
+      if (!value_pass && !own) {
+        bool reached = false;
+        for (int i = 0; i < real.num_inputs() && !reached; ++i) reached = ins[i] >= 0 && hot[ins[i]];
+        if (!reached) continue;  // its derivative rows are zero
+      }
       for (int t = 0; t < nx; ++t) {
         auto row = x_next.row(node.state_offset + t);
+        if (!value_pass) written_states.push_back(node.state_offset + t);
         row.setZero();
         if (value_pass || own) {
           const Eigen::MatrixXd& a = own ? der->da : real.a();
@@ -161,17 +193,14 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   assemble(rows, next, value);
 
   if (derivatives != nullptr) {
-    derivatives->derivatives.clear();
-    Eigen::MatrixXd drows(ns, width), dnext(n, width);
-    for (int p : derivatives->parameters) {
-      const ParameterRef& ref = parameter_ref(p);
-      drows.setZero();
-      dnext.setZero();
+    // Reuses the caller's matrices when it passes the same structure again.
+    derivatives->derivatives.resize(derivatives->parameters.size());
+    Eigen::MatrixXd drows = Eigen::MatrixXd::Zero(ns, width), dnext = Eigen::MatrixXd::Zero(n, width);
+    for (std::size_t q = 0; q < derivatives->parameters.size(); ++q) {
+      const ParameterRef& ref = parameter_ref(derivatives->parameters[q]);
       sweep(drows, dnext, &rows, ref.block,
             &d.blocks[ref.block].block->realization_derivative(ref.local));
-      RealizationDerivative out;
-      assemble(drows, dnext, out);
-      derivatives->derivatives.push_back(std::move(out));
+      assemble(drows, dnext, derivatives->derivatives[q]);
     }
   }
 
