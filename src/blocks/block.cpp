@@ -38,6 +38,22 @@ void ensure_size(Eigen::MatrixXcd& m, Eigen::Index rows, Eigen::Index cols) {
 }
 
 
+// r * z for real r: the complex product with a zero imaginary part, to the
+// sign of a zero, at half the cost.
+Complex real_times(double r, const Complex& z) { return {r * z.real(), r * z.imag()}; }
+
+// out = x b for complex x and real b (out already has the shape).
+void real_right_product(const Eigen::MatrixXcd& x, const Eigen::MatrixXd& b,
+                        Eigen::MatrixXcd& out) {
+  for (Eigen::Index j = 0; j < b.cols(); ++j) {
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      Complex sum(0.0);
+      for (Eigen::Index k = 0; k < x.cols(); ++k) sum += real_times(b(k, j), x(i, k));
+      out(i, j) = sum;
+    }
+  }
+}
+
 // x = (zI - A)^-1 for a 1x1 or 2x2 A (x already has that shape): the
 // adjugate over the determinant.
 void small_inverse(const Eigen::MatrixXd& a, Complex z, Eigen::MatrixXcd& x) {
@@ -263,7 +279,7 @@ void Block::prepare(Complex z, bool need_c_x) const {
     // arithmetic at this size, and most controller blocks have 1 or 2 states.
     if (!(have_x_b_ && z == last_z_)) {
       small_inverse(realization_.a(), z, x_);
-      x_b_.noalias() = x_.lazyProduct(b_c_);
+      real_right_product(x_, realization_.b(), x_b_);
       last_z_ = z;
       have_x_b_ = true;
       have_c_x_ = false;
@@ -297,8 +313,24 @@ void Block::prepare(Complex z, bool need_c_x) const {
 
 void Block::frequency_response(Complex z, Eigen::MatrixXcd& out) const {
   ensure_size(out, realization_.num_outputs(), realization_.num_inputs());
+  const Eigen::Index n = realization_.num_states();
+  if (n == 1 || n == 2) {
+    // D + C (X B) in plain loops with the real C and D: at this size Eigen's
+    // product dispatch costs more than the arithmetic.
+    prepare(z, false);
+    const Eigen::MatrixXd& c = realization_.c();
+    const Eigen::MatrixXd& d = realization_.d();
+    for (Eigen::Index j = 0; j < out.cols(); ++j) {
+      for (Eigen::Index i = 0; i < out.rows(); ++i) {
+        Complex sum(0.0);
+        for (Eigen::Index k = 0; k < n; ++k) sum += real_times(c(i, k), x_b_(k, j));
+        out(i, j) = Complex(d(i, j) + sum.real(), sum.imag());
+      }
+    }
+    return;
+  }
   out = d_c_;
-  if (realization_.num_states() == 0) return;
+  if (n == 0) return;
   prepare(z, false);
   out.noalias() += c_c_ * x_b_;
 }
