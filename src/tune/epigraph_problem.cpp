@@ -196,10 +196,19 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
   }
 
   bool finite = true;
+  non_finite_.clear();
+  // Names the first goal that is not finite, for the stop message.
+  const auto note = [&](const GoalRows& rows, const GoalValue& value, const char* what) {
+    if (non_finite_.empty()) {
+      non_finite_ = fmt::format("goal '{}' has a non-finite {} on model {}", rows.goal->name(),
+                                what, value.model);
+    }
+  };
   for (std::size_t g = 0; g < layout_.goals.size(); ++g) {
     const GoalRows& rows = layout_.goals[g];
     for (int s = 0; s < rows.num_models; ++s) {
       const GoalValue& value = values_[g][s];
+      if (!std::isfinite(value.value)) note(rows, value, "value");
       finite = finite && std::isfinite(value.value);
       for (int p = 0; p < rows.pieces; ++p) {
         const int r = rows.first_row + s * rows.pieces + p;
@@ -211,9 +220,11 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
           continue;
         }
         piece_value_[r] = piece.value;
+        if (!std::isfinite(piece.value)) note(rows, value, "value");
         finite = finite && std::isfinite(piece.value);
         if (gradient) {
           piece_gradient_.row(r) = piece.gradient.transpose().cwiseProduct(dxdy_.transpose());
+          if (!piece_gradient_.row(r).allFinite()) note(rows, value, "gradient");
           finite = finite && piece_gradient_.row(r).allFinite();
         }
       }

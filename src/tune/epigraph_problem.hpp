@@ -113,6 +113,9 @@ class EpigraphProblem {
   // at the last evaluated point, at least t_lower: the natural start for t.
   double epigraph_start() const;
 
+  // After kNonFinite: which goal on which model, e.g. "goal 'step-tracking'
+  // has a non-finite value on model 2".
+  const std::string& non_finite_message() const { return non_finite_; }
   StopReason stop_reason() const { return stop_reason_; }
   const std::string& stop_message() const { return stop_message_; }
   std::exception_ptr exception() const { return exception_; }
@@ -149,6 +152,7 @@ class EpigraphProblem {
   int evaluations_ = 0, gradient_evaluations_ = 0;
   StopReason stop_reason_ = StopReason::kNone;
   std::string stop_message_;
+  std::string non_finite_;
   std::exception_ptr exception_;
 
   bool has_best_ = false;

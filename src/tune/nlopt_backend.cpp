@@ -55,8 +55,7 @@ void constraints(unsigned m, double* result, unsigned n, const double* z, double
       return;
     }
     if (status == EpigraphProblem::Status::kNonFinite) {
-      data->problem->request_stop(StopReason::kNonFinite,
-                                  "a goal returned a non-finite value or gradient");
+      data->problem->request_stop(StopReason::kNonFinite, data->problem->non_finite_message());
     }
   } catch (const std::exception& e) {  // the adapter itself (bad_alloc, ...)
     data->failure = e.what();

@@ -135,7 +135,7 @@ void run_start(Run& run, int k) {
     }
   } else if (status == EpigraphProblem::Status::kNonFinite) {
     outcome.termination = TuneTermination::kNumericalFailure;
-    outcome.message = "a goal is not finite at the start point";
+    outcome.message = "at the start point, " + problem.non_finite_message();
   } else {
     z[n] = problem.epigraph_start();
     outcome = options.backend == TuneBackend::kIpopt ? solve_with_ipopt(problem, options, z)

@@ -355,9 +355,11 @@ TEST(EpigraphProblem, NonFiniteValuesAndGoalContractBreaches) {
   EpigraphProblem problem(layout, scaling, *evaluator, RunLimits());
   double bad[3] = {0.9, 0.5, 0.0};
   EXPECT_EQ(problem.evaluate(bad, false), EpigraphProblem::Status::kNonFinite);
+  EXPECT_EQ(problem.non_finite_message(), "goal 'nan' has a non-finite value on model 0");
   EXPECT_FALSE(problem.has_best());  // a non-finite point is never the best
   double good[3] = {0.1, 0.5, 0.0};
   EXPECT_EQ(problem.evaluate(good, false), EpigraphProblem::Status::kOk);
+  EXPECT_EQ(problem.non_finite_message(), "");
   EXPECT_TRUE(problem.has_best());
 
   // A goal returning the wrong number of pieces is an internal error with its name.
