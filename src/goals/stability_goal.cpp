@@ -32,6 +32,7 @@ class StabilityGoal final : public Goal {
   }
 
   std::string kind() const override { return "stability"; }
+  bool stabilising() const override { return hard(); }
   int pieces_per_model() const override { return config_.poles; }
 
   void evaluate(GoalContext& context, bool gradient, std::vector<GoalValue>& out) const override {

@@ -45,7 +45,7 @@ void parse_tuning_section(const YamlNode& root, TuningSpec& spec) {
   t.check_keys({"backend", "algorithm", "starts", "seed", "threads", "max_iterations",
                 "max_evaluations", "max_time_s", "function_tolerance", "parameter_tolerance",
                 "optimality_tolerance", "feasibility_tolerance", "soft_tolerance",
-                "soft_tolerance_window", "scaling", "log_floor_fraction",
+                "soft_tolerance_window", "stabilise_first", "scaling", "log_floor_fraction",
                 "start_spread", "evaluation_errors", "refine_extra", "refine_fraction"});
   parse_enum(t, "backend", tune_backend_names(),
              [&](const std::string& n) { return parse_tune_backend(n, &o.backend); });
@@ -72,6 +72,7 @@ void parse_tuning_section(const YamlNode& root, TuningSpec& spec) {
   o.feasibility_tolerance = t.get_finite_double("feasibility_tolerance", o.feasibility_tolerance);
   o.soft_tolerance = t.get_finite_double("soft_tolerance", o.soft_tolerance);
   o.soft_tolerance_window = int_value(t, "soft_tolerance_window", o.soft_tolerance_window);
+  o.stabilise_first = t.get_bool("stabilise_first", o.stabilise_first);
   o.log_floor_fraction = t.get_finite_double("log_floor_fraction", o.log_floor_fraction);
   o.start_spread = t.get_finite_double("start_spread", o.start_spread);
   std::string message;

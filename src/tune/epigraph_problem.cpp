@@ -242,6 +242,9 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
     best_x_ = x_;
   }
   if (gradient) check_stall(s.feasible);
+  if (limits_.stop_when_feasible && s.feasible) {
+    request_stop(StopReason::kFeasible, "every hard goal met");
+  }
   return Status::kOk;
 }
 

@@ -68,6 +68,7 @@ enum class StopReason {
   kStopped,          // external stop request
   kNonFinite,        // a goal gave a non-finite value or gradient (NLopt stops on it)
   kSoftTolerance,    // feasible and the soft value stalled (TuneOptions::soft_tolerance)
+  kFeasible,         // a feasible point was found (RunLimits::stop_when_feasible)
 };
 
 struct RunLimits {
@@ -76,6 +77,7 @@ struct RunLimits {
   double max_time_s = 0.0;  // 0: none
   double soft_tolerance = 0.0;  // 0: no stall test (TuneOptions::soft_tolerance)
   int soft_tolerance_window = 10;
+  bool stop_when_feasible = false;  // stop at the first point meeting every hard goal
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   const std::atomic<bool>* stop = nullptr;  // external stop request, may be null
 };

@@ -22,15 +22,29 @@ class ContextEvaluator final : public GoalEvaluator {
 
   void evaluate(const Eigen::VectorXd& tunable_values, bool gradient,
                 std::vector<std::vector<GoalValue>>& out) override {
-    for (std::size_t i = 0; i < tunables_.size(); ++i) {
-      architecture_.set_parameter(tunables_[i], tunable_values[static_cast<Eigen::Index>(i)]);
-    }
-    context_.prepare();
+    set(tunable_values);
     out.resize(goals_.size());
     for (std::size_t g = 0; g < goals_.size(); ++g) goals_[g]->evaluate(context_, gradient, out[g]);
   }
 
+  void evaluate_subset(const Eigen::VectorXd& tunable_values, bool gradient,
+                       const std::vector<int>& goals,
+                       std::vector<std::vector<GoalValue>>& out) override {
+    set(tunable_values);
+    out.resize(goals.size());
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      goals_.at(static_cast<std::size_t>(goals[i]))->evaluate(context_, gradient, out[i]);
+    }
+  }
+
  private:
+  void set(const Eigen::VectorXd& tunable_values) {
+    for (std::size_t i = 0; i < tunables_.size(); ++i) {
+      architecture_.set_parameter(tunables_[i], tunable_values[static_cast<Eigen::Index>(i)]);
+    }
+    context_.prepare();
+  }
+
   Architecture architecture_;  // declared before context_, which refers to it
   GoalContext context_;
   std::vector<const Goal*> goals_;
@@ -38,6 +52,17 @@ class ContextEvaluator final : public GoalEvaluator {
 };
 
 }  // namespace
+
+void GoalEvaluator::evaluate_subset(const Eigen::VectorXd& tunable_values, bool gradient,
+                                    const std::vector<int>& goals,
+                                    std::vector<std::vector<GoalValue>>& out) {
+  std::vector<std::vector<GoalValue>> all;
+  evaluate(tunable_values, gradient, all);
+  out.resize(goals.size());
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    out[i] = std::move(all.at(static_cast<std::size_t>(goals[i])));
+  }
+}
 
 std::unique_ptr<GoalEvaluator> make_goal_evaluator(const Architecture& architecture,
                                                    const std::vector<const Goal*>& goals,

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -30,6 +31,7 @@ TuneTermination termination_for(StopReason reason) {
     case StopReason::kStopped: return TuneTermination::kStopped;
     case StopReason::kNonFinite: return TuneTermination::kNumericalFailure;
     case StopReason::kSoftTolerance: return TuneTermination::kSoftTolerance;
+    case StopReason::kFeasible: return TuneTermination::kConverged;
   }
   return TuneTermination::kNumericalFailure;
 }
@@ -44,6 +46,21 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+
+// Evaluates a subset of the goals through a full evaluator (the first,
+// stabilising phase of a start).
+class SubsetEvaluator final : public GoalEvaluator {
+ public:
+  SubsetEvaluator(GoalEvaluator& full, const std::vector<int>& goals) : full_(full), goals_(goals) {}
+  void evaluate(const Eigen::VectorXd& tunable_values, bool gradient,
+                std::vector<std::vector<GoalValue>>& out) override {
+    full_.evaluate_subset(tunable_values, gradient, goals_, out);
+  }
+
+ private:
+  GoalEvaluator& full_;
+  const std::vector<int>& goals_;
+};
 
 struct StartRecord {
   StartSummary summary;
@@ -62,6 +79,10 @@ struct Run {
   const TuneOptions& options;
   const GoalEvaluatorFactory& factory;
   Clock::time_point solve_start;
+  // The stabilising goals (TuneOptions::stabilise_first) and their layout;
+  // null when there are none or the option is off.
+  const ProblemLayout* stabilising_layout = nullptr;
+  std::vector<int> stabilising_goals;
 
   std::vector<StartRecord> records;
   std::atomic<int> next{0};
@@ -89,7 +110,7 @@ void run_start(Run& run, int k) {
   const int n = run.layout.num_tunables;
   const TuneOptions& options = run.options;
 
-  const Eigen::VectorXd y =
+  Eigen::VectorXd y =
       start_point(run.scaling, run.y0, options.seed, k, options.unbounded_sample_half_width,
                   options.start_spread);
   Eigen::VectorXd x;
@@ -121,6 +142,42 @@ void run_start(Run& run, int k) {
   limits.soft_tolerance_window = options.soft_tolerance_window;
   limits.start_time = t0;
   limits.stop = &run.stop;
+
+  // Phase 1 (stabilise_first): at a start that fails a stabilising goal,
+  // minimise the stabilising goals alone until they are met, and start the
+  // whole problem from there.
+  int phase1_evaluations = 0, phase1_gradient_evaluations = 0, phase1_iterations = 0;
+  std::string phase1_note;
+  if (run.stabilising_layout != nullptr) {
+    SubsetEvaluator subset(*evaluator, run.stabilising_goals);
+    RunLimits phase1_limits = limits;
+    phase1_limits.soft_tolerance = 0.0;
+    phase1_limits.stop_when_feasible = true;
+    EpigraphProblem phase1(*run.stabilising_layout, run.scaling, subset, phase1_limits);
+    std::vector<double> z1(n + 1);
+    for (int i = 0; i < n; ++i) z1[i] = y[i];
+    if (phase1.evaluate(z1.data(), false) == EpigraphProblem::Status::kOk &&
+        !phase1.best_score().feasible) {
+      z1[n] = phase1.epigraph_start();
+      const BackendOutcome o1 = options.backend == TuneBackend::kIpopt
+                                    ? solve_with_ipopt(phase1, options, z1)
+                                    : solve_with_nlopt(phase1, options, z1);
+      phase1_iterations = o1.iterations;
+      if (phase1.has_best() && phase1.best_score().feasible) {
+        run.scaling.to_scaled(phase1.best_values(), y.data());
+        for (int i = 0; i < n; ++i) {
+          y[i] = std::clamp(y[i], run.scaling.scale(i).y_lower, run.scaling.scale(i).y_upper);
+        }
+        phase1_note = fmt::format("stabilised first in {} evaluations", phase1.evaluations());
+      } else {
+        phase1_note = fmt::format("stabilising first failed after {} evaluations",
+                                  phase1.evaluations());
+      }
+    }
+    phase1_evaluations = phase1.evaluations();
+    phase1_gradient_evaluations = phase1.gradient_evaluations();
+  }
+
   EpigraphProblem problem(run.layout, run.scaling, *evaluator, limits);
 
   std::vector<double> z(n + 1);
@@ -157,9 +214,12 @@ void run_start(Run& run, int k) {
   summary.termination = outcome.termination;
   summary.error = outcome.error;
   summary.message = outcome.message;
-  summary.iterations = outcome.iterations;
-  summary.evaluations = problem.evaluations();
-  summary.gradient_evaluations = problem.gradient_evaluations();
+  if (!phase1_note.empty()) {
+    summary.message = summary.message.empty() ? phase1_note : phase1_note + "; " + summary.message;
+  }
+  summary.iterations = outcome.iterations + phase1_iterations;
+  summary.evaluations = problem.evaluations() + phase1_evaluations;
+  summary.gradient_evaluations = problem.gradient_evaluations() + phase1_gradient_evaluations;
   record.exception = problem.exception();
   record.has_best = use_final || problem.has_best();
   if (record.has_best) {
@@ -311,6 +371,19 @@ TuneResult tune(const Architecture& architecture, const std::vector<const Goal*>
   const Clock::time_point t_solve = Clock::now();
   Run run(layout, scaling, y0, options, evaluators, options.starts);
   run.solve_start = t_solve;
+  std::vector<const Goal*> stabilising;
+  for (std::size_t g = 0; g < goals.size(); ++g) {
+    if (goals[g]->hard() && goals[g]->stabilising()) {
+      stabilising.push_back(goals[g]);
+      run.stabilising_goals.push_back(static_cast<int>(g));
+    }
+  }
+  std::unique_ptr<ProblemLayout> stabilising_layout;
+  if (options.stabilise_first && !stabilising.empty() && stabilising.size() < goals.size()) {
+    stabilising_layout = std::make_unique<ProblemLayout>(
+        stabilising, n, options.feasibility_tolerance, -std::numeric_limits<double>::infinity());
+    run.stabilising_layout = stabilising_layout.get();
+  }
   if (threads == 1) {
     worker(run);
   } else {

@@ -29,8 +29,13 @@ TEST(GoalFactory, KindsDefaultsAndPieceCounts) {
     EXPECT_EQ(goal->kind(), kind);
     EXPECT_EQ(goal->name(), kind == "stability" ? "stability" : kind);
     EXPECT_EQ(goal->hard(), kind != "step_tracking") << kind;
+    // Only the (hard) stability goal is met first by the tuner at an unstable start.
+    EXPECT_EQ(goal->stabilising(), kind == "stability") << kind;
     EXPECT_EQ(goal->models(), (std::vector<int>{0, 1, 2}));
   }
+  StabilityGoalConfig soft_stability;
+  soft_stability.common.hard = false;
+  EXPECT_FALSE(make_goal(soft_stability, arch)->stabilising());
   // 4 analysis points x 3 peaks; 4 loops x (3 peaks + steady state); 4 loops.
   EXPECT_EQ(make_goal(MarginsGoalConfig{}, arch)->pieces_per_model(), 12);
   EXPECT_EQ(make_goal(FeedforwardAuthorityGoalConfig{}, arch)->pieces_per_model(), 16);

@@ -80,6 +80,9 @@ class AnalyticGoal : public Goal {
       : Goal(std::move(name), hard, std::move(models)), pieces_(std::move(pieces)) {}
 
   std::string kind() const override { return "analytic"; }
+  bool stabilising() const override { return stabilising_; }
+  // Marks the goal stabilising (see Goal::stabilising()).
+  void set_stabilising(bool s) { stabilising_ = s; }
   int pieces_per_model() const override { return static_cast<int>(pieces_.front().size()); }
 
   void evaluate(GoalContext& /*context*/, bool /*gradient*/,
@@ -111,6 +114,7 @@ class AnalyticGoal : public Goal {
 
  private:
   std::vector<std::vector<Piece>> pieces_;
+  bool stabilising_ = false;
 };
 
 // Evaluates AnalyticGoals directly; `hook` (if set) runs before each

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "aerotune/error.hpp"
@@ -149,6 +150,47 @@ TEST_P(TuneAnalytic, HardGoalsOnlyMinimisesLargestHardValue) {
   EXPECT_NEAR(r.summary.hard, 0.25, tol);
   EXPECT_TRUE(std::isnan(r.summary.soft));
   EXPECT_TRUE(r.summary.feasible);
+}
+
+// A soft goal that is not finite where the stabilising goal fails badly
+// (x > 1.5), like the step response of an unstable loop: soft
+// 1 + (x - 1/2)^2 + (y - 1/2)^2, stabilising hard goal x <= 1. From x = 3
+// the whole problem cannot even be evaluated; stabilising first reaches
+// x <= 1 on the stabilising goal alone, then the optimum (1/2, 1/2).
+TEST_P(TuneAnalytic, StabiliseFirstFromAStartWhereSoftGoalsAreNotFinite) {
+  const Architecture arch = parameter_architecture({{3.0, -4.0, 4.0}, {2.0, -4.0, 4.0}});
+  AnalyticProblem p;
+  p.add("tracking", false, {0},
+        {{testing::Piece{[](const Eigen::VectorXd& x) {
+                           return x[0] > 1.5 ? std::numeric_limits<double>::infinity()
+                                             : 1.0 + (x[0] - 0.5) * (x[0] - 0.5) +
+                                                   (x[1] - 0.5) * (x[1] - 0.5);
+                         },
+                         [](const Eigen::VectorXd& x) {
+                           Eigen::VectorXd g(2);
+                           g << 2.0 * (x[0] - 0.5), 2.0 * (x[1] - 0.5);
+                           return g;
+                         }}}});
+  p.add("stability", true, {0}, {{linear(1.0, 0.0, 0.0)}}).set_stabilising(true);
+  TuneOptions o = options(1);
+  const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), o);
+  const StartSummary& s = r.summary.starts.at(0);
+  EXPECT_TRUE(r.summary.feasible) << s.message;
+  EXPECT_NEAR(r.tunable_values[0], 0.5, GetParam().x_tol);
+  EXPECT_NEAR(r.tunable_values[1], 0.5, GetParam().x_tol);
+  EXPECT_NEAR(r.summary.soft, 1.0, GetParam().value_tol + GetParam().x_tol * GetParam().x_tol);
+  EXPECT_EQ(s.message.rfind("stabilised first in ", 0), 0u) << s.message;
+
+  // Without it, the start cannot be evaluated at all.
+  o.stabilise_first = false;
+  try {
+    tune(arch, p.goal_pointers(), p.factory(), o);
+    ADD_FAILURE() << "expected the tune to fail";
+  } catch (const NumericalError& e) {
+    EXPECT_STREQ(e.what(),
+                 "tune: no start reached an evaluated point (start 0: numerical_failure: at the "
+                 "start point, goal 'tracking' has a non-finite value on model 0)");
+  }
 }
 
 TEST_P(TuneAnalytic, InfeasibleEverywhereNamesTheWorstGoal) {

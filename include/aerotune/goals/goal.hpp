@@ -52,6 +52,12 @@ class Goal {
   // Fixed number of smooth pieces per model.
   virtual int pieces_per_model() const = 0;
 
+  // True for a goal whose failure makes other goals meaningless, the
+  // closed-loop stability goal: an unstable loop's step responses grow
+  // without bound (and overflow). A tuner may meet these first at a start
+  // that fails them (TuneOptions::stabilise_first).
+  virtual bool stabilising() const { return false; }
+
   // Values (and, when `gradient`, piece gradients) on every model the goal
   // applies to, at the architecture's current parameters. `out` gets one
   // entry per models() entry, in that order. Every piece's gradient has

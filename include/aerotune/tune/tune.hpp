@@ -37,6 +37,12 @@ class GoalEvaluator {
   // entry); piece gradients only when `gradient`.
   virtual void evaluate(const Eigen::VectorXd& tunable_values, bool gradient,
                         std::vector<std::vector<GoalValue>>& out) = 0;
+  // Only the goals listed (indices into the goals): out[i] for goals[i].
+  // The default evaluates every goal and keeps those; the default
+  // evaluator evaluates only these.
+  virtual void evaluate_subset(const Eigen::VectorXd& tunable_values, bool gradient,
+                               const std::vector<int>& goals,
+                               std::vector<std::vector<GoalValue>>& out);
 };
 
 // Makes a fresh evaluator for each start and for the final analysis. Calls

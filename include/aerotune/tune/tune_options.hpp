@@ -124,6 +124,13 @@ struct TuneOptions {
   // iterations).
   double soft_tolerance = 1e-3;
   int soft_tolerance_window = 10;
+  // A start that fails a stabilising goal (Goal::stabilising(): the
+  // stability goal) first minimises the stabilising goals alone until they
+  // are met, then solves the whole problem from there (systune does the
+  // same). Random starts in a wide box are mostly unstable, where the step
+  // responses of the tracking goals overflow and stop the solver. Both
+  // phases count towards the start's evaluations; each has the limits.
+  bool stabilise_first = true;
   // A point meets the hard goals when every hard value <= 1 +
   // feasibility_tolerance. Also NLopt's constraint tolerance and Ipopt's
   // constr_viol_tol; the solvers are given hard_j <= 1 - feasibility_tolerance,
