@@ -129,7 +129,9 @@ struct TuneOptions {
   // are met, then solves the whole problem from there (systune does the
   // same). Random starts in a wide box are mostly unstable, where the step
   // responses of the tracking goals overflow and stop the solver. Both
-  // phases count towards the start's evaluations; each has the limits.
+  // phases count towards the start's evaluations and iterations; the
+  // evaluation and iteration limits apply to each phase, the time limit to
+  // the whole start.
   bool stabilise_first = true;
   // A point meets the hard goals when every hard value <= 1 +
   // feasibility_tolerance. Also NLopt's constraint tolerance and Ipopt's
