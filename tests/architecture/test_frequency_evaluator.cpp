@@ -14,6 +14,7 @@
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "architecture/frequency_derivative_check.hpp"
 #include "architecture/test_helpers.hpp"
 
 namespace aerotune {
@@ -95,7 +96,7 @@ TEST(FrequencyEvaluator, OutputThatSeesNoPlantMatchesClosedLoop) {
   const std::vector<std::string> outputs = {"roll.u_ff", "pitch.u_ff"};
   const std::vector<double> grid = {0.2, 3.0, 40.0, 250.0};
   ClosedLoopFrequencyResponse fr(arch, inputs, outputs, grid);
-  std::vector<Eigen::MatrixXcd> out, plus, minus;
+  std::vector<Eigen::MatrixXcd> out;
   for (int m = 0; m < arch.num_models(); ++m) {
     const StateSpace cl = arch.closed_loop(m, inputs, outputs);
     for (std::size_t k = 0; k < grid.size(); ++k) {
@@ -109,29 +110,7 @@ TEST(FrequencyEvaluator, OutputThatSeesNoPlantMatchesClosedLoop) {
       EXPECT_LT((out[m] - h_at).norm() / std::max(1.0, h_at.norm()), 1e-10);
     }
   }
-  std::vector<int> params(arch.num_parameters());
-  for (int i = 0; i < arch.num_parameters(); ++i) params[i] = i;
-  std::vector<std::vector<Eigen::MatrixXcd>> dout;
-  int nonzero = 0;
-  for (std::size_t k = 0; k < grid.size(); ++k) {
-    fr.evaluate_with_derivatives(static_cast<int>(k), params, out, dout);
-    for (std::size_t j = 0; j < params.size(); ++j) {
-      const double x0 = arch.parameter(params[j]).value;
-      const double h = 1e-5 * std::max(1.0, std::abs(x0));
-      arch.set_parameter(params[j], x0 + h);
-      fr.evaluate(static_cast<int>(k), plus);
-      arch.set_parameter(params[j], x0 - h);
-      fr.evaluate(static_cast<int>(k), minus);
-      arch.set_parameter(params[j], x0);
-      for (int m = 0; m < arch.num_models(); ++m) {
-        const Eigen::MatrixXcd fd = (plus[m] - minus[m]) / (2 * h);
-        if (fd.norm() < 1e-9 && dout[m][j].norm() < 1e-9) continue;
-        ++nonzero;
-        EXPECT_LT((dout[m][j] - fd).norm() / std::max(1e-8, fd.norm()), 1e-6)
-            << arch.parameter_ref(params[j]).name << " model " << m << " w " << grid[k];
-      }
-    }
-  }
+  const int nonzero = testing::expect_grid_derivatives_match_finite_differences(arch, fr, 1e-6);
   EXPECT_GT(nonzero, 10);  // the feedforward parameters a, b, c of two axes
 }
 

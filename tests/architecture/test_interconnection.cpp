@@ -11,6 +11,7 @@
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "architecture/frequency_derivative_check.hpp"
 #include "architecture/test_helpers.hpp"
 
 namespace aerotune {
@@ -146,10 +147,6 @@ TEST(Interconnection, ReferenceTemplateHas23TunableParameters) {
   EXPECT_EQ(arch.num_models(), 3);
 }
 
-double relative_error(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b) {
-  return (a - b).norm() / std::max(1e-8, b.norm());
-}
-
 TEST(Interconnection, FrequencyDerivativesMatchFiniteDifferences) {
   Architecture arch = testing::reference_architecture();
   std::mt19937_64 rng(11);
@@ -159,30 +156,7 @@ TEST(Interconnection, FrequencyDerivativesMatchFiniteDifferences) {
   const std::vector<std::string> outputs = {"dlat", "dlon", "dped", "dcol", "phi"};
   std::vector<double> grid = {0.3, 4.0, 12.0, 60.0};
   ClosedLoopFrequencyResponse fr(arch, inputs, outputs, grid);
-  // Every parameter, fixed ones too (the notch and filter derivatives exist).
-  std::vector<int> params(arch.num_parameters());
-  for (int i = 0; i < arch.num_parameters(); ++i) params[i] = i;
-  std::vector<Eigen::MatrixXcd> out, plus, minus;
-  std::vector<std::vector<Eigen::MatrixXcd>> dout;
-  for (std::size_t k = 0; k < grid.size(); ++k) {
-    fr.evaluate_with_derivatives(static_cast<int>(k), params, out, dout);
-    for (std::size_t j = 0; j < params.size(); ++j) {
-      const double x0 = arch.parameter(params[j]).value;
-      // Step balancing truncation (h^2) against rounding (eps / h).
-      const double h = 1e-5 * std::max(1.0, std::abs(x0));
-      arch.set_parameter(params[j], x0 + h);
-      fr.evaluate(static_cast<int>(k), plus);
-      arch.set_parameter(params[j], x0 - h);
-      fr.evaluate(static_cast<int>(k), minus);
-      arch.set_parameter(params[j], x0);
-      for (int m = 0; m < arch.num_models(); ++m) {
-        const Eigen::MatrixXcd fd = (plus[m] - minus[m]) / (2 * h);
-        if (fd.norm() < 1e-9 && dout[m][j].norm() < 1e-9) continue;
-        EXPECT_LT(relative_error(dout[m][j], fd), 1e-6)
-            << arch.parameter_ref(params[j]).name << " model " << m << " w " << grid[k];
-      }
-    }
-  }
+  testing::expect_grid_derivatives_match_finite_differences(arch, fr, 1e-6);
 }
 
 TEST(Interconnection, ClosedLoopRealizationDerivativesMatchFiniteDifferences) {
