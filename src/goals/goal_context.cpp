@@ -410,6 +410,17 @@ double sparse_inner(const Entries& entries, const Eigen::MatrixXd& g_sub,
   return sum;
 }
 
+// sum_p full(states[p]) compact(p): a row or column of a realisation matrix
+// (full state length) against a vector given on a subset of the states.
+template <typename Full, typename Compact>
+double dot_on(const Full& full, const std::vector<int>& states, const Compact& compact) {
+  double sum = 0.0;
+  for (std::size_t p = 0; p < states.size(); ++p) {
+    sum += full(states[p]) * compact(static_cast<Eigen::Index>(p));
+  }
+  return sum;
+}
+
 // Closes `mark` (seeds set to 1) under `edges` (edges[i]: the states i leads
 // to) and lists the marked states in ascending order.
 void close_set(const std::vector<std::vector<int>>& edges, std::vector<char>& mark,
@@ -720,20 +731,16 @@ void GoalContext::step_functional_gradient(int model, int input,
   vec_a_ = lambda_.middleCols(1, steps).rowwise().sum();
   for (int j = 0; j < num_tunables(); ++j) {
     const RealizationDerivative& d = loop.derivatives.derivatives[j];
-    double db_lambda = 0.0;
-    for (int p = 0; p < no; ++p) db_lambda += d.db(c.observed[p], input) * vec_a_(p);
-    gradient(j) = sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) + db_lambda;
+    gradient(j) = sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) +
+                  dot_on(d.db.col(input), c.observed, vec_a_);
   }
-  const int nx = static_cast<int>(sim.states.size());
   for (const auto& t : terms) {
     const int len = static_cast<int>(std::min<Eigen::Index>(t.weights.size(), steps + 1));
     vec_b_.noalias() = sim.x.leftCols(len) * t.weights.head(len);
     const double sum = t.weights.head(len).sum();
     for (int j = 0; j < num_tunables(); ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      double dc_x = 0.0;
-      for (int p = 0; p < nx; ++p) dc_x += d.dc(t.row, sim.states[p]) * vec_b_(p);
-      gradient(j) += dc_x + d.dd(t.row, input) * sum;
+      gradient(j) += dot_on(d.dc.row(t.row), sim.states, vec_b_) + d.dd(t.row, input) * sum;
     }
   }
 }
@@ -756,14 +763,11 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
   }
   ++stats_.adjoint_passes;
   ModelCache& c = *models_[model];
-  const int nx = static_cast<int>(sim.states.size());
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const int k = samples[s];
     for (int j = 0; j < np; ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      double dc_x = 0.0;
-      for (int p = 0; p < nx; ++p) dc_x += d.dc(row, sim.states[p]) * sim.x(p, k);
-      gradients(j, s) = d.dd(row, input) + dc_x;
+      gradients(j, s) = d.dd(row, input) + dot_on(d.dc.row(row), sim.states, sim.x.col(k));
     }
   }
   if (n == 0 || kmax == 0) return;
@@ -794,9 +798,8 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
     vec_a_ = lambda_.leftCols(k).rowwise().sum();
     for (int j = 0; j < np; ++j) {
       const RealizationDerivative& d = loop.derivatives.derivatives[j];
-      double db_mu = 0.0;
-      for (int p = 0; p < no; ++p) db_mu += d.db(c.observed[p], input) * vec_a_(p);
-      gradients(j, s) += sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) + db_mu;
+      gradients(j, s) += sparse_inner(c.da_entries[j], c.g_sub, c.sub_row_sel, c.sub_col_sel) +
+                         dot_on(d.db.col(input), c.observed, vec_a_);
     }
   }
 }
@@ -862,10 +865,8 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
         const int p = c.observed_pos[e.row], q = c.reached_pos[e.col];
         if (p >= 0 && q >= 0) mu_da_x += e.value * mu(p) * vec_b_(q);
       }
-      double dc_x = 0.0, mu_db = 0.0;
-      for (int q = 0; q < nx; ++q) dc_x += d.dc(row, states[q]) * vec_b_(q);
-      for (int p = 0; p < no; ++p) mu_db += mu(p) * d.db(c.observed[p], input);
-      (*gradient)(j) = dc_x + d.dd(row, input) + mu_da_x + mu_db;
+      (*gradient)(j) = dot_on(d.dc.row(row), states, vec_b_) + d.dd(row, input) + mu_da_x +
+                       dot_on(d.db.col(input), c.observed, mu);
     }
   }
   return true;
