@@ -197,19 +197,20 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
 
   bool finite = true;
   non_finite_.clear();
-  // Names the first goal that is not finite, for the stop message.
-  const auto note = [&](const GoalRows& rows, const GoalValue& value, const char* what) {
-    if (non_finite_.empty()) {
+  // Every check must be finite; the first that is not names its goal, for
+  // the stop message.
+  const auto check = [&](bool ok, const GoalRows& rows, const GoalValue& value, const char* what) {
+    if (!ok && finite) {
       non_finite_ = fmt::format("goal '{}' has a non-finite {} on model {}", rows.goal->name(),
                                 what, value.model);
     }
+    finite = finite && ok;
   };
   for (std::size_t g = 0; g < layout_.goals.size(); ++g) {
     const GoalRows& rows = layout_.goals[g];
     for (int s = 0; s < rows.num_models; ++s) {
       const GoalValue& value = values_[g][s];
-      if (!std::isfinite(value.value)) note(rows, value, "value");
-      finite = finite && std::isfinite(value.value);
+      check(std::isfinite(value.value), rows, value, "value");
       for (int p = 0; p < rows.pieces; ++p) {
         const int r = rows.first_row + s * rows.pieces + p;
         const GoalPiece& piece = value.pieces[p];
@@ -220,12 +221,10 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
           continue;
         }
         piece_value_[r] = piece.value;
-        if (!std::isfinite(piece.value)) note(rows, value, "value");
-        finite = finite && std::isfinite(piece.value);
+        check(std::isfinite(piece.value), rows, value, "value");
         if (gradient) {
           piece_gradient_.row(r) = piece.gradient.transpose().cwiseProduct(dxdy_.transpose());
-          if (!piece_gradient_.row(r).allFinite()) note(rows, value, "gradient");
-          finite = finite && piece_gradient_.row(r).allFinite();
+          check(piece_gradient_.row(r).allFinite(), rows, value, "gradient");
         }
       }
     }
@@ -261,7 +260,6 @@ void EpigraphProblem::check_stall(bool feasible) {
   if (best_soft_history_.size() <= window) return;
   const double now = best_soft_history_.back();
   const double before = best_soft_history_[best_soft_history_.size() - 1 - window];
-  if (std::isnan(now) || std::isnan(before)) return;
   if (before - now <= limits_.soft_tolerance * std::abs(now)) {
     request_stop(StopReason::kSoftTolerance,
                  fmt::format("soft value {:.6g} improved by less than {:g} (relative) over the "

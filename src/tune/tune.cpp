@@ -47,6 +47,21 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Physical values x in optimiser scaling, inside the scaled bounds (the
+// inverse map may land a rounding outside them).
+void to_scaled_in_bounds(const VariableScaling& scaling, const Eigen::VectorXd& x, double* y) {
+  scaling.to_scaled(x, y);
+  for (int i = 0; i < static_cast<int>(x.size()); ++i) {
+    y[i] = std::clamp(y[i], scaling.scale(i).y_lower, scaling.scale(i).y_upper);
+  }
+}
+
+// One solve of `problem` from z with the backend the options name.
+BackendOutcome solve(EpigraphProblem& problem, const TuneOptions& options, std::vector<double>& z) {
+  return options.backend == TuneBackend::kIpopt ? solve_with_ipopt(problem, options, z)
+                                                : solve_with_nlopt(problem, options, z);
+}
+
 // Evaluates a subset of the goals through a full evaluator (the first,
 // stabilising phase of a start).
 class SubsetEvaluator final : public GoalEvaluator {
@@ -159,15 +174,9 @@ void run_start(Run& run, int k) {
     if (phase1.evaluate(z1.data(), false) == EpigraphProblem::Status::kOk &&
         !phase1.best_score().feasible) {
       z1[n] = phase1.epigraph_start();
-      const BackendOutcome o1 = options.backend == TuneBackend::kIpopt
-                                    ? solve_with_ipopt(phase1, options, z1)
-                                    : solve_with_nlopt(phase1, options, z1);
-      phase1_iterations = o1.iterations;
+      phase1_iterations = solve(phase1, options, z1).iterations;
       if (phase1.has_best() && phase1.best_score().feasible) {
-        run.scaling.to_scaled(phase1.best_values(), y.data());
-        for (int i = 0; i < n; ++i) {
-          y[i] = std::clamp(y[i], run.scaling.scale(i).y_lower, run.scaling.scale(i).y_upper);
-        }
+        to_scaled_in_bounds(run.scaling, phase1.best_values(), y.data());
         phase1_note = fmt::format("stabilised first in {} evaluations", phase1.evaluations());
       } else {
         phase1_note = fmt::format("stabilising first failed after {} evaluations",
@@ -195,8 +204,7 @@ void run_start(Run& run, int k) {
     outcome.message = "at the start point, " + problem.non_finite_message();
   } else {
     z[n] = problem.epigraph_start();
-    outcome = options.backend == TuneBackend::kIpopt ? solve_with_ipopt(problem, options, z)
-                                                     : solve_with_nlopt(problem, options, z);
+    outcome = solve(problem, options, z);
   }
 
   // The start's result: where its solver ended when that meets the hard
@@ -344,10 +352,7 @@ TuneResult tune(const Architecture& architecture, const std::vector<const Goal*>
   }
   const VariableScaling scaling(x0, lower, upper, options.scaling, options.log_floor_fraction);
   Eigen::VectorXd y0(n);
-  scaling.to_scaled(x0, y0.data());
-  for (int i = 0; i < n; ++i) {
-    y0[i] = std::clamp(y0[i], scaling.scale(i).y_lower, scaling.scale(i).y_upper);
-  }
+  to_scaled_in_bounds(scaling, x0, y0.data());
 
   int threads = options.threads;
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
