@@ -123,12 +123,25 @@ struct ClosedLoopFrequencyResponse::Impl {
   std::vector<std::vector<int>> affected;
   const std::vector<int>* dirty = nullptr;  // steps the last derivative pass wrote
   std::vector<char> dhot;                   // signal's drows row written by the last pass
-  // plant_grid[m][k]: plant response (plant_outputs x plant_inputs) at grid point k.
-  std::vector<std::vector<Eigen::MatrixXcd>> plant_grid;
+  // (*plant_grid)[m][k]: plant response (plant_outputs x plant_inputs) at
+  // grid point k. Immutable once made, so evaluators on the same
+  // architecture and grid share it (see the plant_source constructor).
+  std::shared_ptr<const std::vector<std::vector<Eigen::MatrixXcd>>> plant_grid;
   // Per model: the plant restricted to the diagram's plant channels (so an
   // off-grid point solves only for the inputs the loop uses).
   std::vector<FrequencyResponseEvaluator> plant_eval;
-  std::vector<Eigen::MatrixXcd> plant_at;  // per model, for _at
+  // Off-grid plant responses, per model, for the last few frequencies:
+  // the derivatives at a refined peak follow the value there, and the plant
+  // is fixed, so they need no second plant solve.
+  struct PlantAt {
+    double w = -1.0;
+    std::vector<Eigen::MatrixXcd> p;
+  };
+  static constexpr int kPlantMemo = 16;
+  std::vector<PlantAt> plant_memo;
+  int plant_memo_next = 0;
+  const std::vector<Eigen::MatrixXcd>* plant_at = nullptr;  // the last evaluate_at's
+  void plant_at_w(double w);
 
   // Scratch. rows/drows hold every signal's coefficients and their
   // derivative; rows outside the steps are constant (set at construction),
@@ -516,6 +529,20 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
                                                          std::vector<std::string> inputs,
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s)
+    : ClosedLoopFrequencyResponse(architecture, std::move(inputs), std::move(outputs),
+                                  std::move(grid_rad_s), nullptr) {}
+
+ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(
+    const ClosedLoopFrequencyResponse& plant_source, std::vector<std::string> inputs,
+    std::vector<std::string> outputs)
+    : ClosedLoopFrequencyResponse(*plant_source.impl_->arch, std::move(inputs), std::move(outputs),
+                                  plant_source.grid_, plant_source.impl_.get()) {}
+
+ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
+                                                         std::vector<std::string> inputs,
+                                                         std::vector<std::string> outputs,
+                                                         std::vector<double> grid_rad_s,
+                                                         const Impl* plant_source)
     : impl_(std::make_unique<Impl>()),
       inputs_(std::move(inputs)),
       outputs_(std::move(outputs)),
@@ -548,8 +575,14 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   // The plant is fixed: its response on the grid once, per model, between
   // the diagram's plant channels only (the Hessenberg reduction depends on A
   // alone: the restricted evaluator is the full one's sub-block, to rounding).
-  im.plant_grid.resize(im.nm);
-  for (int m = 0; m < im.nm; ++m) {
+  // An evaluator for other channels of the same loop takes both over.
+  if (plant_source != nullptr) {
+    im.plant_eval = plant_source->plant_eval;
+    im.plant_grid = plant_source->plant_grid;
+  }
+  auto plant_grid = std::make_shared<std::vector<std::vector<Eigen::MatrixXcd>>>();
+  if (plant_source == nullptr) plant_grid->resize(im.nm);
+  for (int m = 0; m < im.nm && plant_source == nullptr; ++m) {
     const StateSpace& full = architecture.plant(m).realization();
     const auto& in_ch = architecture.plant_input_channels(m);
     const auto& out_ch = architecture.plant_output_channels(m);
@@ -560,12 +593,14 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
       for (int i = 0; i < im.nu; ++i) dd(j, i) = full.d()(out_ch[j], in_ch[i]);
     }
     im.plant_eval.emplace_back(StateSpace(full.a(), b, c, dd, full.sample_time()));
-    im.plant_grid[m].resize(grid_.size());
+    (*plant_grid)[m].resize(grid_.size());
     for (std::size_t k = 0; k < grid_.size(); ++k) {
-      im.plant_eval[m].at_rad_s(grid_[k], im.plant_grid[m][k]);
+      im.plant_eval[m].at_rad_s(grid_[k], (*plant_grid)[m][k]);
     }
   }
-  im.plant_at.assign(im.nm, Eigen::MatrixXcd(im.ny, im.nu));
+  if (plant_source == nullptr) im.plant_grid = std::move(plant_grid);
+  im.plant_memo.resize(Impl::kPlantMemo);
+  for (auto& slot : im.plant_memo) slot.p.assign(im.nm, Eigen::MatrixXcd(im.ny, im.nu));
 
   const int nb = static_cast<int>(architecture.diagram().blocks.size());
   im.g.resize(nb);
@@ -605,7 +640,7 @@ void ClosedLoopFrequencyResponse::evaluate(int k, std::vector<Eigen::MatrixXcd>&
   Impl& im = *impl_;
   im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()));
   out.resize(im.nm);
-  for (int m = 0; m < im.nm; ++m) im.close(m, im.plant_grid[m][k], out[m]);
+  for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
 }
 
 void ClosedLoopFrequencyResponse::evaluate_entries(int k,
@@ -631,17 +666,32 @@ void ClosedLoopFrequencyResponse::evaluate_entries(int k,
   }
   im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()));
   out.resize(static_cast<Eigen::Index>(entries.size()), im.nm);
-  for (int m = 0; m < im.nm; ++m) im.close_entries(m, im.plant_grid[m][k], entries, out);
+  for (int m = 0; m < im.nm; ++m) im.close_entries(m, (*im.plant_grid)[m][k], entries, out);
+}
+
+void ClosedLoopFrequencyResponse::Impl::plant_at_w(double w) {
+  for (const PlantAt& slot : plant_memo) {
+    if (slot.w == w) {
+      plant_at = &slot.p;
+      return;
+    }
+  }
+  PlantAt& slot = plant_memo[static_cast<std::size_t>(plant_memo_next)];
+  plant_memo_next = (plant_memo_next + 1) % kPlantMemo;
+  for (int m = 0; m < nm; ++m) plant_eval[m].at_rad_s(w, slot.p[m]);
+  slot.w = w;
+  plant_at = &slot.p;
 }
 
 void ClosedLoopFrequencyResponse::evaluate_at(double w, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
   im.controller_pass(z_of(w, im.arch->sample_time()));
   out.resize(im.nm);
-  for (int m = 0; m < im.nm; ++m) {
-    im.plant_eval[m].at_rad_s(w, im.plant_at[m]);
-    im.close(m, im.plant_at[m], out[m]);
-  }
+  // Outputs that see no plant (a controller block's own response) need no
+  // plant response: at an off-grid point that is most of the cost.
+  im.plant_at = &im.plant_memo.front().p;
+  if (im.outputs_see_plant) im.plant_at_w(w);
+  for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_at)[m], out[m]);
 }
 
 void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
@@ -655,10 +705,10 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
   for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
   // Derivative rows do not depend on the model: one pass per parameter,
   // then each model's closure derivative from its kept factorisation.
-  for (int m = 0; m < im.nm; ++m) im.close(m, im.plant_grid[m][k], out[m]);
+  for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
   for (std::size_t j = 0; j < params.size(); ++j) {
     im.derivative_pass(z, params[j]);
-    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, im.plant_grid[m][k], dout[m][j]);
+    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_grid)[m][k], dout[m][j]);
   }
 }
 
@@ -672,7 +722,7 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives_at(
   for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
   for (std::size_t j = 0; j < params.size(); ++j) {
     im.derivative_pass(z, params[j]);
-    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, im.plant_at[m], dout[m][j]);
+    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_at)[m], dout[m][j]);
   }
 }
 

@@ -213,8 +213,13 @@ std::string GoalContext::frequency_channel_name(int channel) const {
 
 void GoalContext::ensure_frequency_union() {
   if (!frequency_union_changed_ && grid_evaluator_) return;
-  grid_evaluator_ = std::make_unique<ClosedLoopFrequencyResponse>(
-      architecture_, frequency_inputs_, frequency_outputs_, grid_);
+  // Goals register channels as they first evaluate, so the union grows a few
+  // times: each new evaluator takes the plant's grid responses over.
+  grid_evaluator_ = grid_evaluator_
+                        ? std::make_unique<ClosedLoopFrequencyResponse>(
+                              *grid_evaluator_, frequency_inputs_, frequency_outputs_)
+                        : std::make_unique<ClosedLoopFrequencyResponse>(
+                              architecture_, frequency_inputs_, frequency_outputs_, grid_);
   grid_version_ = -1;
   frequency_union_changed_ = false;
 }

@@ -3,11 +3,14 @@
 // the columns of X its entries read, and none for an output that sees no
 // plant) against evaluate() at the same point, and an evaluator whose outputs
 // see no plant (no closure at all) against the closed loop and against
-// finite differences.
+// finite differences. An evaluator that takes its plant responses over from
+// another, and off-grid values served from the plant memo, against fresh
+// evaluations.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <complex>
+#include <memory>
 #include <random>
 #include <utility>
 
@@ -112,6 +115,63 @@ TEST(FrequencyEvaluator, OutputThatSeesNoPlantMatchesClosedLoop) {
   }
   const int nonzero = testing::expect_grid_derivatives_match_finite_differences(arch, fr, 1e-6);
   EXPECT_GT(nonzero, 10);  // the feedforward parameters a, b, c of two axes
+}
+
+// Built from another evaluator's plant responses (other channels, same
+// architecture and grid): the same numbers, bit for bit, as one built alone,
+// also after the source is gone.
+TEST(FrequencyEvaluator, SharedPlantGridMatchesFreshEvaluator) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 8);
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 17);
+  std::unique_ptr<ClosedLoopFrequencyResponse> source =
+      std::make_unique<ClosedLoopFrequencyResponse>(arch, std::vector<std::string>{"dlat"},
+                                                    std::vector<std::string>{"dlat"}, grid);
+  ClosedLoopFrequencyResponse shared(*source, kInputs, kOutputs);
+  source.reset();
+  ClosedLoopFrequencyResponse fresh(arch, kInputs, kOutputs, grid);
+  ASSERT_EQ(shared.grid(), grid);
+  std::vector<Eigen::MatrixXcd> a, b;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    shared.evaluate(static_cast<int>(k), a);
+    fresh.evaluate(static_cast<int>(k), b);
+    for (int m = 0; m < arch.num_models(); ++m) {
+      EXPECT_EQ(a[m], b[m]) << "model " << m << " w " << grid[k];
+    }
+  }
+  shared.evaluate_at(7.0, a);
+  fresh.evaluate_at(7.0, b);
+  for (int m = 0; m < arch.num_models(); ++m) EXPECT_EQ(a[m], b[m]);
+}
+
+// Off grid, the plant's response is kept for the last few frequencies, so
+// the derivatives at a refined peak reuse it: the values and derivatives must
+// be those of an evaluator that never saw the frequency, including after the
+// memo has wrapped round.
+TEST(FrequencyEvaluator, OffGridPlantMemoMatchesFreshEvaluation) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 13);
+  const std::vector<int> params = arch.tunable_parameters();
+  const std::vector<double> grid = {1.0};
+  ClosedLoopFrequencyResponse memo(arch, kInputs, kOutputs, grid);
+  std::vector<Eigen::MatrixXcd> out, want;
+  std::vector<std::vector<Eigen::MatrixXcd>> dout, dwant;
+  for (int round = 0; round < 3; ++round) {
+    for (int i = 0; i < 40; ++i) {
+      const double w = 0.3 + 0.7 * i;  // 40 frequencies: more than the memo holds
+      memo.evaluate_at(w, out);
+      if (i % 3 == 0) memo.evaluate_with_derivatives_at(w, params, out, dout);
+      if (round == 2 && i % 7 == 0) {
+        ClosedLoopFrequencyResponse fresh(arch, kInputs, kOutputs, grid);
+        fresh.evaluate_with_derivatives_at(w, params, want, dwant);
+        memo.evaluate_with_derivatives_at(w, params, out, dout);
+        for (int m = 0; m < arch.num_models(); ++m) {
+          EXPECT_EQ(out[m], want[m]) << "w " << w;
+          for (std::size_t j = 0; j < params.size(); ++j) EXPECT_EQ(dout[m][j], dwant[m][j]);
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

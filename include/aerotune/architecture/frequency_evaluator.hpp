@@ -33,6 +33,12 @@ class ClosedLoopFrequencyResponse {
   // (0, pi / Ts).
   ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
                               std::vector<std::string> outputs, std::vector<double> grid_rad_s);
+  // Other channels of the same loop: the architecture and grid of
+  // `plant_source`, whose plant responses on the grid (the plant is fixed
+  // during a tune) are shared rather than computed again. `plant_source`
+  // may be destroyed afterwards.
+  ClosedLoopFrequencyResponse(const ClosedLoopFrequencyResponse& plant_source,
+                              std::vector<std::string> inputs, std::vector<std::string> outputs);
   ~ClosedLoopFrequencyResponse();
   ClosedLoopFrequencyResponse(ClosedLoopFrequencyResponse&&) noexcept;
 
@@ -63,6 +69,9 @@ class ClosedLoopFrequencyResponse {
 
  private:
   struct Impl;
+  ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
+                              std::vector<std::string> outputs, std::vector<double> grid_rad_s,
+                              const Impl* plant_source);
   std::unique_ptr<Impl> impl_;
   std::vector<std::string> inputs_, outputs_;
   std::vector<double> grid_;
