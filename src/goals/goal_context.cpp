@@ -8,6 +8,7 @@
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "aerotune/lti/hessenberg_lu.hpp"
 
 namespace aerotune {
 
@@ -141,11 +142,14 @@ struct GoalContext::ModelCache {
   std::vector<int> da_rows, da_cols;
   std::vector<std::vector<DaEntry>> da_entries;  // per tunable
   Eigen::MatrixXd lambda_sub, x_sub, g_sub;      // scratch
-  // Eigenvector scratch.
-  Eigen::MatrixXcd shifted;
-  Eigen::PartialPivLU<Eigen::MatrixXcd> shifted_lu;
+  // Eigenvectors: A = Q H Q^T once per version (H upper Hessenberg), then
+  // inverse iteration on H - shift I costs O(n^2) per eigenvalue.
+  Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg;
+  Eigen::MatrixXd h, q;
+  long long hessenberg_version = -1;
+  HessenbergLu shifted_lu;
   Eigen::VectorXcd v, w;
-  Eigen::VectorXd vr, vi, ar, ai;
+  Eigen::VectorXd vr, vi;
 };
 
 GoalContext::GoalContext(const Architecture& architecture, const GoalContextOptions& options)
@@ -654,17 +658,30 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
   // makes the factorisation singular); two sweeps converge for a simple one.
   const double scale = std::max(1.0, loop.system.a().cwiseAbs().maxCoeff());
   const std::complex<double> shift = z + std::complex<double>(1e-10 * scale, 1e-10 * scale);
-  c.shifted = loop.system.a().cast<std::complex<double>>();
-  c.shifted.diagonal().array() -= shift;
-  c.shifted_lu.compute(c.shifted);
+  if (c.hessenberg_version != version_) {
+    c.hessenberg.compute(loop.system.a());
+    c.h = c.hessenberg.matrixH();
+    c.q = c.hessenberg.matrixQ();
+    c.hessenberg_version = version_;
+  }
+  // With A = Q H Q^T, H's right and left eigenvectors are Q^T v and Q^T w.
+  c.shifted_lu.compute(c.h, shift);
   c.v.setOnes(n);
   c.w.setOnes(n);
   for (int it = 0; it < 3; ++it) {
-    c.v = c.shifted_lu.solve(c.v);
+    c.shifted_lu.solve_in_place(c.v);
     c.v /= c.v.norm();
-    c.w = c.shifted_lu.adjoint().solve(c.w);
+    c.shifted_lu.solve_adjoint_in_place(c.w);
     c.w /= c.w.norm();
   }
+  c.vr.noalias() = c.q * c.v.real();
+  c.vi.noalias() = c.q * c.v.imag();
+  c.v.real() = c.vr;
+  c.v.imag() = c.vi;
+  c.vr.noalias() = c.q * c.w.real();
+  c.vi.noalias() = c.q * c.w.imag();
+  c.w.real() = c.vr;
+  c.w.imag() = c.vi;
   const std::complex<double> wv = c.w.dot(c.v);  // w^H v
   if (!std::isfinite(std::abs(wv)) || std::abs(wv) < 1e-8) return false;
   // w^H A' v over the nonzero entries of the real A'.
