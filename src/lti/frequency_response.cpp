@@ -38,8 +38,8 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& sys)
     const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg(sys.a());
     h_ = hessenberg.matrixH();
     const Eigen::MatrixXd q = hessenberg.matrixQ();
-    qt_b_ = (q.transpose() * sys.b()).cast<Complex>();
-    c_q_ = (sys.c() * q).cast<Complex>();
+    qt_b_ = q.transpose() * sys.b();
+    c_q_ = sys.c() * q;
   } else {
     h_.resize(0, 0);
     qt_b_.resize(0, m);
@@ -54,53 +54,71 @@ void FrequencyResponseEvaluator::at_point(Complex s, Eigen::MatrixXcd& out) cons
   const Eigen::Index m = qt_b_.cols();
   const Eigen::Index p = c_q_.rows();
   if (out.rows() != p || out.cols() != m) out.resize(p, m);
-  // work_m_ holds (sI - H) TRANSPOSED: row i of sI - H is column i here, so
-  // the row operations of the elimination and the dot products of the back
-  // substitution run over contiguous memory.
-  Eigen::MatrixXcd& t = work_m_;
-  Eigen::MatrixXcd& x = work_x_;
+  // Plain loops over raw storage: at plant sizes (n ~ 10-30) Eigen's
+  // expression setup for each short row costs more than its arithmetic.
+  // work_m_ holds (sI - H) TRANSPOSED: row i of sI - H is column i here
+  // (t + i n), so the row operations of the elimination and the dot
+  // products of the back substitution run over contiguous memory. The
+  // right-hand sides x are column-major, x + c n.
+  Complex* t = work_m_.data();
+  Complex* x = work_x_.data();
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = std::max<Eigen::Index>(i - 1, 0); j < n; ++j) t(j, i) = -h_(i, j);
-    t(i, i) += s;
+    Complex* row = t + i * n;
+    for (Eigen::Index j = std::max<Eigen::Index>(i - 1, 0); j < n; ++j) row[j] = -h_(i, j);
+    row[i] += s;
   }
-  x = qt_b_;
+  for (Eigen::Index c = 0; c < m; ++c) {
+    for (Eigen::Index k = 0; k < n; ++k) x[c * n + k] = qt_b_(k, c);
+  }
 
   // Gaussian elimination with partial pivoting: in a Hessenberg matrix only
   // rows k and k+1 hold nonzeros in column k, so the pivot search and the row
   // swap are between adjacent rows, and each step costs O(n).
   for (Eigen::Index k = 0; k + 1 < n; ++k) {
-    const Eigen::Index len = n - k;
-    if (abs1(t(k, k + 1)) > abs1(t(k, k))) {
-      t.col(k).tail(len).swap(t.col(k + 1).tail(len));
-      x.row(k).swap(x.row(k + 1));
+    Complex* rk = t + k * n;
+    Complex* rk1 = rk + n;
+    if (abs1(rk1[k]) > abs1(rk[k])) {
+      for (Eigen::Index j = k; j < n; ++j) std::swap(rk[j], rk1[j]);
+      for (Eigen::Index c = 0; c < m; ++c) std::swap(x[c * n + k], x[c * n + k + 1]);
     }
-    const Complex pivot = t(k, k);
-    const Complex below = t(k, k + 1);
+    const Complex pivot = rk[k];
+    const Complex below = rk1[k];
     if (pivot == 0.0 || below == 0.0) continue;  // a zero pivot here means below = 0 too
     const Complex l = complex_mul(below, complex_reciprocal(pivot));
-    t.col(k + 1).tail(len - 1) -= l * t.col(k).tail(len - 1);
-    x.row(k + 1) -= l * x.row(k);
+    for (Eigen::Index j = k + 1; j < n; ++j) rk1[j] -= complex_mul(l, rk[j]);
+    for (Eigen::Index c = 0; c < m; ++c) x[c * n + k + 1] -= complex_mul(l, x[c * n + k]);
   }
 
   // Back substitution with the upper triangle U: x_k = (b_k - U(k, k+1:) x_{k+1:}) / U(k, k).
   for (Eigen::Index k = n - 1; k >= 0; --k) {
-    if (t(k, k) == 0.0) {
+    const Complex* rk = t + k * n;
+    if (rk[k] == 0.0) {
       // s is exactly an eigenvalue of A: the response is unbounded there.
       out.setConstant(Complex(std::numeric_limits<double>::infinity(), 0.0));
       return;
     }
-    const Complex inverse = complex_reciprocal(t(k, k));
-    const Eigen::Index tail = n - 1 - k;
+    const Complex inverse = complex_reciprocal(rk[k]);
     for (Eigen::Index c = 0; c < m; ++c) {
-      Complex sum = x(k, c);
-      if (tail > 0) sum -= t.col(k).tail(tail).cwiseProduct(x.col(c).tail(tail)).sum();
-      x(k, c) = complex_mul(sum, inverse);
+      Complex* xc = x + c * n;
+      Complex sum = xc[k];
+      for (Eigen::Index j = k + 1; j < n; ++j) sum -= complex_mul(rk[j], xc[j]);
+      xc[k] = complex_mul(sum, inverse);
     }
   }
 
-  // Coefficient-based product: no GEMM blocking workspace.
-  out.noalias() = c_q_.lazyProduct(x);
-  out += d_.cast<Complex>();
+  // G = D + (C Q) x, C Q real.
+  for (Eigen::Index c = 0; c < m; ++c) {
+    const Complex* xc = x + c * n;
+    for (Eigen::Index i = 0; i < p; ++i) {
+      double re = d_(i, c), im = 0.0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const double cik = c_q_(i, k);
+        re += cik * xc[k].real();
+        im += cik * xc[k].imag();
+      }
+      out(i, c) = Complex(re, im);
+    }
+  }
 }
 
 void FrequencyResponseEvaluator::at_rad_s(double w, Eigen::MatrixXcd& out) const {

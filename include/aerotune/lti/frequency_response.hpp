@@ -43,8 +43,8 @@ class FrequencyResponseEvaluator {
 
  private:
   Eigen::MatrixXd h_;       // upper Hessenberg form of A
-  Eigen::MatrixXcd qt_b_;   // Q^T B
-  Eigen::MatrixXcd c_q_;    // C Q
+  Eigen::MatrixXd qt_b_;    // Q^T B
+  Eigen::MatrixXd c_q_;     // C Q
   Eigen::MatrixXd d_;
   double ts_ = 0.0;
   // Per-call scratch, sized once in the constructor (not thread-safe: one
