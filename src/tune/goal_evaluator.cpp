@@ -2,6 +2,7 @@
 // evaluator (the context refers to the copy), so evaluators never share
 // mutable state and each start's evaluations depend on nothing but its own
 // history.
+#include <cstring>
 #include <memory>
 
 #include "aerotune/goals/goal_context.hpp"
@@ -39,16 +40,30 @@ class ContextEvaluator final : public GoalEvaluator {
 
  private:
   void set(const Eigen::VectorXd& tunable_values) {
+    // The same point again (SLSQP asks for the gradient at a point its line
+    // search has just evaluated without one): the context's caches still
+    // hold its closed loops, grid sweep, peaks and simulations, so only the
+    // derivatives are computed. Same values, bit for bit.
+    if (has_last_ && last_.size() == tunable_values.size() &&
+        std::memcmp(last_.data(), tunable_values.data(),
+                    sizeof(double) * static_cast<std::size_t>(last_.size())) == 0) {
+      return;
+    }
+    has_last_ = false;  // until every parameter is set (set_parameter may throw)
     for (std::size_t i = 0; i < tunables_.size(); ++i) {
       architecture_.set_parameter(tunables_[i], tunable_values[static_cast<Eigen::Index>(i)]);
     }
     context_.prepare();
+    last_ = tunable_values;
+    has_last_ = true;
   }
 
   Architecture architecture_;  // declared before context_, which refers to it
   GoalContext context_;
   std::vector<const Goal*> goals_;
   std::vector<int> tunables_;
+  Eigen::VectorXd last_;  // the point the context was last prepared for
+  bool has_last_ = false;
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "aerotune/blocks/factory.hpp"
 #include "aerotune/goals/goal_factory.hpp"
+#include "aerotune/spec/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {
@@ -180,6 +181,56 @@ TEST(TuneGoals, DefaultEvaluatorAgreesWithTheGoalsDirectly) {
     goals[g]->evaluate(context, false, values);
     ASSERT_EQ(values.size(), 1u);
     EXPECT_EQ(values[0].value, r.summary.goals[g].value) << goals[g]->name();
+  }
+}
+
+// The default evaluator keeps its context's caches when asked for the same
+// point again (SLSQP asks for the gradient where its line search has just
+// evaluated without one): the values and gradients must be those of a
+// fresh evaluator, bit for bit, on the reference spec's goals (every kind).
+TEST(TuneGoals, SamePointAgainMatchesAFreshEvaluator) {
+  const TuningSpec spec = load_tuning_spec(AEROTUNE_SOURCE_DIR "/specs/r50-inner-loop.yaml");
+  const Architecture arch = build_architecture(spec);
+  const auto owned = make_spec_goals(spec, arch);
+  std::vector<const Goal*> goals;
+  for (const auto& g : owned) goals.push_back(g.get());
+  const std::vector<int> tunables = arch.tunable_parameters();
+  Eigen::VectorXd x0(static_cast<Eigen::Index>(tunables.size()));
+  for (std::size_t i = 0; i < tunables.size(); ++i) {
+    x0[static_cast<Eigen::Index>(i)] = arch.parameter(tunables[i]).value;
+  }
+  const Eigen::VectorXd x1 = x0 * 1.02;
+  auto reused = make_goal_evaluator(arch, goals, spec.goal_context);
+  auto fresh = make_goal_evaluator(arch, goals, spec.goal_context);
+  std::vector<std::vector<GoalValue>> got, want, scratch;
+  reused->evaluate(x0, true, scratch);
+  reused->evaluate(x1, false, scratch);
+  reused->evaluate(x1, true, got);
+  fresh->evaluate(x1, true, want);
+  ASSERT_EQ(got.size(), want.size());
+  int gradients = 0;
+  for (std::size_t g = 0; g < got.size(); ++g) {
+    ASSERT_EQ(got[g].size(), want[g].size());
+    for (std::size_t m = 0; m < got[g].size(); ++m) {
+      SCOPED_TRACE(::testing::Message() << goals[g]->name() << " model " << m);
+      EXPECT_EQ(got[g][m].value, want[g][m].value);
+      ASSERT_EQ(got[g][m].pieces.size(), want[g][m].pieces.size());
+      for (std::size_t p = 0; p < got[g][m].pieces.size(); ++p) {
+        const GoalPiece& a = got[g][m].pieces[p];
+        const GoalPiece& b = want[g][m].pieces[p];
+        EXPECT_EQ(a.active, b.active);
+        if (!b.active) continue;
+        EXPECT_EQ(a.value, b.value);
+        EXPECT_EQ(a.gradient, b.gradient);
+        gradients += b.gradient.size() > 0 && b.gradient.norm() > 0.0 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(gradients, 20);
+  // A value-only evaluation after the gradient one, at the same point: the same values.
+  reused->evaluate(x1, false, got);
+  for (std::size_t g = 0; g < got.size(); ++g) {
+    for (std::size_t m = 0; m < got[g].size(); ++m) EXPECT_EQ(got[g][m].value, want[g][m].value);
   }
 }
 
