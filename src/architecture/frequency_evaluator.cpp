@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "aerotune/error.hpp"
@@ -20,7 +21,9 @@ namespace {
 
 // LU with partial pivoting of a small square matrix (the closure is
 // plant-inputs sized): Eigen's blocked LU and triangular solves cost several
-// times the arithmetic at this size. Allocation-free once sized.
+// times the arithmetic at this size, and so does its element access in these
+// short loops: plain loops over the column-major storage. Allocation-free
+// once sized.
 class SmallLu {
  public:
   void compute(const Eigen::MatrixXcd& m) {
@@ -28,27 +31,33 @@ class SmallLu {
     lu_ = m;
     perm_.resize(static_cast<std::size_t>(n));
     inverse_diagonal_.resize(n);
+    cd* a = lu_.data();  // a[i + j n] = LU(i, j)
     for (Eigen::Index k = 0; k < n; ++k) {
+      cd* col_k = a + k * n;
       Eigen::Index pivot = k;
-      double best = std::norm(lu_(k, k));
+      double best = std::norm(col_k[k]);
       for (Eigen::Index i = k + 1; i < n; ++i) {
-        const double v = std::norm(lu_(i, k));
+        const double v = std::norm(col_k[i]);
         if (v > best) {
           best = v;
           pivot = i;
         }
       }
       perm_[static_cast<std::size_t>(k)] = static_cast<int>(pivot);
-      if (pivot != k) lu_.row(k).swap(lu_.row(pivot));
-      const cd d = lu_(k, k);
-      const cd inv = 1.0 / d;  // singular: inf/NaN in the solve, as a singular loop should
+      if (pivot != k) {
+        for (Eigen::Index j = 0; j < n; ++j) std::swap(a[k + j * n], a[pivot + j * n]);
+      }
+      const cd d = col_k[k];
+      // Singular: a non-finite reciprocal, so the solve gives inf/NaN, as a
+      // singular loop should.
+      const cd inv = complex_reciprocal(d);
       inverse_diagonal_(k) = inv;
       if (d == 0.0) continue;
       for (Eigen::Index i = k + 1; i < n; ++i) {
-        const cd l = complex_mul(lu_(i, k), inv);
-        lu_(i, k) = l;
+        const cd l = complex_mul(col_k[i], inv);
+        col_k[i] = l;
         if (l != 0.0) {
-          for (Eigen::Index j = k + 1; j < n; ++j) lu_(i, j) -= complex_mul(l, lu_(k, j));
+          for (Eigen::Index j = k + 1; j < n; ++j) a[i + j * n] -= complex_mul(l, a[k + j * n]);
         }
       }
     }
@@ -72,6 +81,7 @@ class SmallLu {
   // One column: row interchanges, then forward and back substitution.
   void solve_column(const cd* b, cd* x) const {
     const Eigen::Index n = lu_.rows();
+    const cd* a = lu_.data();
     for (Eigen::Index i = 0; i < n; ++i) x[i] = b[i];
     for (Eigen::Index k = 0; k < n; ++k) {
       const Eigen::Index p = perm_[static_cast<std::size_t>(k)];
@@ -79,12 +89,12 @@ class SmallLu {
     }
     for (Eigen::Index i = 1; i < n; ++i) {
       cd sum = x[i];
-      for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(lu_(i, j), x[j]);
+      for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(a[i + j * n], x[j]);
       x[i] = sum;
     }
     for (Eigen::Index i = n - 1; i >= 0; --i) {
       cd sum = x[i];
-      for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(lu_(i, j), x[j]);
+      for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(a[i + j * n], x[j]);
       x[i] = complex_mul(sum, inverse_diagonal_(i));
     }
   }
@@ -147,7 +157,22 @@ struct ClosedLoopFrequencyResponse::Impl {
   // derivative; rows outside the steps are constant (set at construction),
   // and drows outside the last pass's steps are zero.
   RowMatrix rows, drows;
-  std::vector<Eigen::MatrixXcd> g;  // per block response at the current z
+  std::vector<Eigen::MatrixXcd> g;         // per block response at the current z ...
+  std::vector<const Eigen::MatrixXcd*> gp;  // ... or its cached one on the grid: read this
+  // Block responses on the grid, kept while the block's revision holds: most
+  // controller blocks (filters, notches, sums, saturations) are fixed during
+  // a tune. A block whose response has changed more than kMaxChanges times
+  // is a tuned one and is no longer cached.
+  struct GridBlockCache {
+    std::uint64_t revision = 0;  // of the responses held (0: none)
+    int changes = 0;
+    std::vector<Eigen::MatrixXcd> g;  // per grid point
+    std::vector<char> have;
+  };
+  static constexpr int kMaxChanges = 2;
+  std::vector<GridBlockCache> grid_cache;
+  std::size_t grid_size = 0;
+  void block_responses(cd z, int k);
   Eigen::MatrixXcd dg;
   Eigen::MatrixXcd u_rows, m_mat, dx, dy, tmp;
   // Whether the requested outputs see the plant at all (some measured row
@@ -167,7 +192,7 @@ struct ClosedLoopFrequencyResponse::Impl {
   const int* ycols_of(int s) const { return cols.data() + col_y[s]; }
 
   void compile();
-  void controller_pass(cd z);
+  void controller_pass(cd z, int k);  // k: grid index, or -1 off the grid
   void derivative_pass(cd z, int param);
   void factor(int m, const Eigen::MatrixXcd& p, const int* x_cols, int num_x_cols);
   void close(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& out);
@@ -226,8 +251,12 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
     }
     if (injection[s] >= 0) pattern[s][injection[s]] = true;
     st.num_inputs = static_cast<int>(input_signal.size()) - st.first_input;
-    steps.push_back(st);
     written[s] = true;
+    // A signal no source reaches (a command filter's output, when only the
+    // analysis points are injected) stays zero: its step and, if it has no
+    // other, its block's response are not needed.
+    if (std::find(pattern[s].begin(), pattern[s].end(), true) == pattern[s].end()) continue;
+    steps.push_back(st);
     active[port.block] = true;
   }
   for (int b = 0; b < nb; ++b) {
@@ -286,11 +315,40 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
   }
 }
 
-void ClosedLoopFrequencyResponse::Impl::controller_pass(cd z) {
+void ClosedLoopFrequencyResponse::Impl::block_responses(cd z, int k) {
   const auto& blocks = arch->diagram().blocks;
-  for (int b : active_blocks) blocks[b].block->frequency_response(z, g[b]);
+  for (int b : active_blocks) {
+    const Block& block = *blocks[b].block;
+    GridBlockCache& cache = grid_cache[b];
+    if (k >= 0 && cache.changes <= kMaxChanges) {
+      if (cache.revision != block.revision()) {
+        if (cache.revision != 0) ++cache.changes;
+        cache.revision = block.revision();
+        cache.have.assign(grid_size, 0);
+        if (cache.changes > kMaxChanges) {
+          cache.g = std::vector<Eigen::MatrixXcd>();
+        } else {
+          cache.g.resize(grid_size);
+        }
+      }
+      if (cache.changes <= kMaxChanges) {
+        if (!cache.have[static_cast<std::size_t>(k)]) {
+          block.frequency_response(z, cache.g[static_cast<std::size_t>(k)]);
+          cache.have[static_cast<std::size_t>(k)] = 1;
+        }
+        gp[b] = &cache.g[static_cast<std::size_t>(k)];
+        continue;
+      }
+    }
+    block.frequency_response(z, g[b]);
+    gp[b] = &g[b];
+  }
+}
+
+void ClosedLoopFrequencyResponse::Impl::controller_pass(cd z, int k) {
+  block_responses(z, k);
   for (const Step& st : steps) {
-    const Eigen::MatrixXcd& gb = g[st.block];
+    const Eigen::MatrixXcd& gb = *gp[st.block];
     cd* r = row(st.signal);
     for (const int* c = cols_of(st.signal); c != cols_end(st.signal); ++c) r[*c] = 0.0;
     for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
@@ -321,7 +379,7 @@ void ClosedLoopFrequencyResponse::Impl::derivative_pass(cd z, int param) {
   const std::vector<int>& todo = affected[ref.block];
   for (int q : todo) {
     const Step& st = steps[q];
-    const Eigen::MatrixXcd& gb = g[st.block];
+    const Eigen::MatrixXcd& gb = *gp[st.block];
     cd* d = drow(st.signal);
     const bool own = st.block == ref.block;
     for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
@@ -352,17 +410,22 @@ void ClosedLoopFrequencyResponse::Impl::derivative_pass(cd z, int param) {
 void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p,
                                                const int* x_cols, int num_x_cols) {
   const auto& u_sig = arch->plant_input_signals();
+  const cd* pp = p.data();  // pp[t + j ny] = P(t, j)
+  cd* mm = m_mat.data();
+  cd* ur = u_rows.data();
   for (int i = 0; i < nu; ++i) {
     const int s = u_sig[i];
     const cd* r = row(s);
     const int* y0 = ycols_of(s);
     const int* y1 = cols_end(s);
     for (int j = 0; j < nu; ++j) {
+      const cd* pj = pp + static_cast<std::ptrdiff_t>(j) * ny;  // pj[t] = P(t, j)
       cd sum = i == j ? cd(1.0) : cd(0.0);
-      for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], p(*c - nv, j));
-      m_mat(i, j) = sum;
+      for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], pj[*c - nv]);
+      mm[i + j * nu] = sum;
     }
-    for (int c = 0; c < nv; ++c) u_rows(i, c) = r[c];
+    // Only the columns of U_v that are solved for.
+    for (int q = 0; q < num_x_cols; ++q) ur[i + x_cols[q] * nu] = r[x_cols[q]];
   }
   lu[m].compute(m_mat);
   lu[m].solve_columns(u_rows, x_cols, num_x_cols, x_mat[m]);
@@ -604,6 +667,9 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
 
   const int nb = static_cast<int>(architecture.diagram().blocks.size());
   im.g.resize(nb);
+  im.gp.assign(nb, nullptr);
+  im.grid_cache.resize(nb);
+  im.grid_size = grid_.size();
   im.compile();
   im.measured_input.assign(im.measured.size(), -1);
   for (std::size_t k = 0; k < im.measured.size(); ++k) {
@@ -638,7 +704,7 @@ cd z_of(double w, double ts) { return std::polar(1.0, w * ts); }
 
 void ClosedLoopFrequencyResponse::evaluate(int k, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
-  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()));
+  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
   out.resize(im.nm);
   for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
 }
@@ -664,7 +730,7 @@ void ClosedLoopFrequencyResponse::evaluate_entries(int k,
       im.entry_x_cols.push_back(e.second);
     }
   }
-  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()));
+  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
   out.resize(static_cast<Eigen::Index>(entries.size()), im.nm);
   for (int m = 0; m < im.nm; ++m) im.close_entries(m, (*im.plant_grid)[m][k], entries, out);
 }
@@ -685,7 +751,7 @@ void ClosedLoopFrequencyResponse::Impl::plant_at_w(double w) {
 
 void ClosedLoopFrequencyResponse::evaluate_at(double w, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
-  im.controller_pass(z_of(w, im.arch->sample_time()));
+  im.controller_pass(z_of(w, im.arch->sample_time()), -1);
   out.resize(im.nm);
   // Outputs that see no plant (a controller block's own response) need no
   // plant response: at an off-grid point that is most of the cost.
@@ -699,7 +765,7 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
     std::vector<std::vector<Eigen::MatrixXcd>>& dout) {
   Impl& im = *impl_;
   const cd z = z_of(grid_.at(k), im.arch->sample_time());
-  im.controller_pass(z);
+  im.controller_pass(z, k);
   out.resize(im.nm);
   dout.resize(im.nm);
   for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());

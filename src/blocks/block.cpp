@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <cmath>
 #include <set>
 #include <utility>
@@ -253,6 +254,15 @@ void Block::rebuild() {
   }
   have_x_b_ = false;
   have_c_x_ = false;
+  revision_ = next_revision();
+}
+
+std::uint64_t Block::next_revision() {
+  // Process-wide, so that a revision names one realisation of one block
+  // even across blocks and their clones (a clone keeps its source's until
+  // it changes).
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
 }
 
 bool Block::has_feedthrough(int input, int output) const {

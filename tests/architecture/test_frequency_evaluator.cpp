@@ -174,5 +174,35 @@ TEST(FrequencyEvaluator, OffGridPlantMemoMatchesFreshEvaluation) {
   }
 }
 
+// The grid evaluator keeps each block's response on the grid while the
+// block's revision holds, and stops caching a block that keeps changing.
+// After changes to fixed blocks (a notch, a command filter) and to tuned
+// ones, more times than a block stays cached, every grid value must be that
+// of an evaluator built after the change.
+TEST(FrequencyEvaluator, GridBlockCacheFollowsParameterChanges) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 31);
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 11);
+  ClosedLoopFrequencyResponse cached(arch, kInputs, kOutputs, grid);
+  const int notch = arch.parameter_index("roll.wz");
+  const int filter = arch.parameter_index("pitch.wn");
+  const int gain = arch.tunable_parameters().front();
+  std::vector<Eigen::MatrixXcd> got, want;
+  for (int change = 0; change < 6; ++change) {
+    for (std::size_t k = 0; k < grid.size(); ++k) cached.evaluate(static_cast<int>(k), got);
+    if (change % 2 == 0) arch.set_parameter(notch, arch.parameter(notch).value * 1.05);
+    if (change % 3 == 0) arch.set_parameter(filter, arch.parameter(filter).value * 1.1);
+    arch.set_parameter(gain, arch.parameter(gain).value * 1.07);
+    ClosedLoopFrequencyResponse fresh(arch, kInputs, kOutputs, grid);
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+      cached.evaluate(static_cast<int>(k), got);
+      fresh.evaluate(static_cast<int>(k), want);
+      for (int m = 0; m < arch.num_models(); ++m) {
+        EXPECT_EQ(got[m], want[m]) << "change " << change << " model " << m << " w " << grid[k];
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace aerotune

@@ -2,7 +2,9 @@
 // bounds, feedthrough, clones.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <functional>
+#include <memory>
 
 #include "aerotune/blocks/feedforward.hpp"
 #include "aerotune/blocks/gain.hpp"
@@ -36,6 +38,32 @@ TEST(Block, ParameterIndexSuggestsTheNearestName) {
   const std::string ports = message_of([&] { pid.input_index("e_angel"); });
   EXPECT_NE(ports.find("did you mean 'e_angle'"), std::string::npos) << ports;
   EXPECT_EQ(pid.output_index("u"), 0);
+}
+
+// The revision names one realisation: it changes with every rebuild, never
+// otherwise (a failed set, set_tunable), a clone keeps it until it changes,
+// and two blocks never share one by accident.
+TEST(Block, RevisionChangesExactlyWhenTheRealisationIsRebuilt) {
+  LagBlock lag("lag", kTs);
+  LagBlock other("other", kTs);
+  EXPECT_NE(lag.revision(), 0u);
+  EXPECT_NE(lag.revision(), other.revision());
+  const std::uint64_t r0 = lag.revision();
+  lag.set_tunable(0, true, 0.01, 10.0);
+  EXPECT_EQ(lag.revision(), r0);
+  EXPECT_THROW(lag.set_parameter(0, -0.1), InputError);
+  EXPECT_EQ(lag.revision(), r0);
+  const std::unique_ptr<Block> copy = lag.clone();
+  EXPECT_EQ(copy->revision(), r0);
+  lag.set_parameter(0, 0.3);
+  const std::uint64_t r1 = lag.revision();
+  EXPECT_NE(r1, r0);
+  EXPECT_EQ(copy->revision(), r0);
+  copy->set_parameter(0, 0.3);  // the same value, but rebuilt on its own
+  EXPECT_NE(copy->revision(), r0);
+  EXPECT_NE(copy->revision(), r1);
+  lag.set_parameters(lag.parameter_values());
+  EXPECT_NE(lag.revision(), r1);
 }
 
 TEST(Block, InvalidValueThrowsAndLeavesTheBlockUnchanged) {

@@ -15,6 +15,7 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,6 +76,10 @@ class Block {
     return derivatives_[parameter];
   }
   int num_states() const { return realization_.num_states(); }
+  // Changes whenever the realisation is rebuilt (set_parameter,
+  // set_parameters), never otherwise; unique in the process, so equal
+  // revisions mean the same realisation. Lets callers cache responses.
+  std::uint64_t revision() const { return revision_; }
 
   // Has direct feedthrough from input `input` to output `output` for some
   // parameter value (structurally: D(output, input) != 0 now, or some dD/dp
@@ -141,6 +146,8 @@ class Block {
   mutable std::complex<double> last_z_{0.0, 0.0};
   mutable bool have_x_b_ = false;  // lu_, x_b_ valid for last_z_
   mutable bool have_c_x_ = false;  // x_, c_x_ valid for last_z_
+  std::uint64_t revision_ = 0;     // set by rebuild()
+  static std::uint64_t next_revision();
 };
 
 }  // namespace aerotune
