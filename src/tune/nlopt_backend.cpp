@@ -21,7 +21,16 @@ struct NloptData {
   double t_scale = 1.0;
   std::vector<double> z;  // (y, t) for the problem
   std::string failure;    // an error in the adapter itself
+  // Trial points with a non-finite goal value (an unstable loop's step
+  // response overflowing, say) are rejected rather than ending the run:
+  // NLopt sees constraints violated by kRejected and backtracks. Only a run
+  // of kMaxRejections of them in a row stops the start.
+  int rejected = 0, rejected_in_a_row = 0;
+  std::string first_rejection;
 };
+
+constexpr double kRejected = 1e20;
+constexpr int kMaxRejections = 10;
 
 // Objective t: its gradient is the last unit vector.
 double objective(unsigned n, const double* z, double* grad, void* /*data*/) {
@@ -47,6 +56,7 @@ void constraints(unsigned m, double* result, unsigned n, const double* z, double
     data->z[n - 1] = data->t_scale * z[n - 1];
     const auto status = data->problem->evaluate(data->z.data(), grad != nullptr);
     if (status == EpigraphProblem::Status::kOk) {
+      data->rejected_in_a_row = 0;
       data->problem->constraints(data->z.data(), result);
       if (grad != nullptr) {
         data->problem->jacobian(grad);
@@ -55,7 +65,16 @@ void constraints(unsigned m, double* result, unsigned n, const double* z, double
       return;
     }
     if (status == EpigraphProblem::Status::kNonFinite) {
-      data->problem->request_stop(StopReason::kNonFinite, data->problem->non_finite_message());
+      if (data->rejected == 0) data->first_rejection = data->problem->non_finite_message();
+      ++data->rejected;
+      if (++data->rejected_in_a_row < kMaxRejections) {
+        fill(m, result, n, grad, kRejected);
+        return;
+      }
+      data->problem->request_stop(
+          StopReason::kNonFinite,
+          fmt::format("{} ({} trial points in a row had non-finite values)",
+                      data->problem->non_finite_message(), data->rejected_in_a_row));
     }
   } catch (const std::exception& e) {  // the adapter itself (bad_alloc, ...)
     data->failure = e.what();
@@ -143,6 +162,11 @@ BackendOutcome solve_with_nlopt(EpigraphProblem& problem, const TuneOptions& opt
     outcome.termination = TuneTermination::kNumericalFailure;
     outcome.error = StartError::kSolverFailed;
     outcome.message = fmt::format("NLopt set-up failed: {}", e.what());
+  }
+  if (data.rejected > 0 && problem.stop_reason() != StopReason::kNonFinite) {
+    outcome.message += fmt::format("{}{} trial point{} rejected for non-finite values (first: {})",
+                                   outcome.message.empty() ? "" : "; ", data.rejected,
+                                   data.rejected == 1 ? "" : "s", data.first_rejection);
   }
   // One gradient evaluation per major iteration, after the start point's.
   outcome.iterations = std::max(0, problem.gradient_evaluations() - 1);

@@ -193,6 +193,39 @@ TEST_P(TuneAnalytic, StabiliseFirstFromAStartWhereSoftGoalsAreNotFinite) {
   }
 }
 
+// A non-finite value at a trial point (an unstable loop's overflowing step
+// response) is a rejected step, not the end of the run: soft
+// 1 + (x - 1/2)^2 + (y - 1/2)^2, not finite for x > 1.5 where no hard goal
+// keeps the solver out. From x = -3 the first full steps overshoot into
+// that region; each backend backs off and reaches (1/2, 1/2).
+TEST_P(TuneAnalytic, NonFiniteTrialPointsAreRejectedNotFatal) {
+  const Architecture arch = parameter_architecture({{-3.0, -4.0, 4.0}, {-3.0, -4.0, 4.0}});
+  AnalyticProblem p;
+  p.add("tracking", false, {0},
+        {{testing::Piece{[](const Eigen::VectorXd& x) {
+                           return x[0] > 1.5 ? std::numeric_limits<double>::infinity()
+                                             : 1.0 + (x[0] - 0.5) * (x[0] - 0.5) +
+                                                   (x[1] - 0.5) * (x[1] - 0.5);
+                         },
+                         [](const Eigen::VectorXd& x) {
+                           Eigen::VectorXd g(2);
+                           g << 2.0 * (x[0] - 0.5), 2.0 * (x[1] - 0.5);
+                           return g;
+                         }}}});
+  const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), options(1));
+  const StartSummary& s = r.summary.starts.at(0);
+  EXPECT_NE(s.termination, TuneTermination::kNumericalFailure) << s.message;
+  EXPECT_NEAR(r.tunable_values[0], 0.5, GetParam().x_tol) << s.message;
+  EXPECT_NEAR(r.tunable_values[1], 0.5, GetParam().x_tol) << s.message;
+  if (GetParam().backend == TuneBackend::kNlopt && GetParam().algorithm == NloptAlgorithm::kSlsqp) {
+    // The path went through the region (else this test proves nothing).
+    EXPECT_NE(s.message.find("rejected for non-finite values (first: goal 'tracking' has a "
+                             "non-finite value on model 0)"),
+              std::string::npos)
+        << s.message;
+  }
+}
+
 TEST_P(TuneAnalytic, InfeasibleEverywhereNamesTheWorstGoal) {
   // The hard goal's value is (x - 1)^2 + y^2 + 2 >= 2: never met.
   const Architecture arch = parameter_architecture({{-1.0, -3.0, 3.0}, {1.0, -3.0, 3.0}}, 2);
