@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/error.hpp"
@@ -128,6 +129,11 @@ struct GoalContext::ModelCache {
   std::vector<int> sub_row_sel, sub_col_sel;     // da sub position -> kept position or -1
   ClosedLoopEigen eigen;
   long long eigen_version = -1;
+  // Eigenvalue scratch: the strongly connected components of A's pattern.
+  std::vector<char> assigned;
+  std::vector<int> reach_fwd, reach_bwd, component;
+  Eigen::MatrixXd block;
+  Eigen::EigenSolver<Eigen::MatrixXd> eigen_solver;
   bool stable = false;
   // The derivatives' dA are sparse (on the reference loop 204 of 34 x 34
   // entries are nonzero for any tunable, 284 in all): the union of their
@@ -631,15 +637,46 @@ const ClosedLoopEigen& GoalContext::eigen(int model) {
   ModelCache& c = model_cache(model);
   if (c.eigen_version != version_) {
     const StateSpace& sys = closed_loop(model, false).system;
-    if (sys.num_states() == 0) {
-      c.eigen.values.resize(0);
-    } else {
-      Eigen::EigenSolver<Eigen::MatrixXd> solver(sys.a(), false);
-      if (solver.info() != Eigen::Success) {
-        throw NumericalError(fmt::format("closed-loop eigenvalues of model '{}' did not converge",
-                                         architecture_.model_name(model)));
+    const int n = sys.num_states();
+    c.eigen.values.resize(n);
+    if (n > 0) {
+      // A permuted to block triangular form by the strongly connected
+      // components of its pattern has the diagonal blocks' eigenvalues: the
+      // command filters and feedforward filters sit outside the loop, so the
+      // QR iteration runs on the loop's block alone (QR costs n^3).
+      ensure_pattern(c, sys);
+      const auto& a = sys.a();
+      c.assigned.assign(n, 0);
+      int next = 0;
+      for (int i = 0; i < n; ++i) {
+        if (c.assigned[i]) continue;
+        c.mark.assign(n, 0);
+        c.mark[i] = 1;
+        close_set(c.from, c.mark, c.stack, c.reach_fwd);
+        c.mark.assign(n, 0);
+        c.mark[i] = 1;
+        close_set(c.into, c.mark, c.stack, c.reach_bwd);
+        c.component.clear();  // forward and backward reachable: i's component
+        std::set_intersection(c.reach_fwd.begin(), c.reach_fwd.end(), c.reach_bwd.begin(),
+                              c.reach_bwd.end(), std::back_inserter(c.component));
+        for (int j : c.component) c.assigned[j] = 1;
+        const int k = static_cast<int>(c.component.size());
+        if (k == 1) {
+          c.eigen.values(next++) = a(i, i);
+          continue;
+        }
+        c.block.resize(k, k);
+        for (int q = 0; q < k; ++q) {
+          for (int p = 0; p < k; ++p) c.block(p, q) = a(c.component[p], c.component[q]);
+        }
+        c.eigen_solver.compute(c.block, false);
+        if (c.eigen_solver.info() != Eigen::Success) {
+          throw NumericalError(fmt::format("closed-loop eigenvalues of model '{}' did not converge",
+                                           architecture_.model_name(model)));
+        }
+        c.eigen.values.segment(next, k) = c.eigen_solver.eigenvalues();
+        next += k;
       }
-      c.eigen.values = solver.eigenvalues();
     }
     c.stable = c.eigen.values.size() == 0 || c.eigen.values.cwiseAbs().maxCoeff() < 1.0;
     c.eigen_version = version_;

@@ -226,6 +226,40 @@ TEST(GoalContext, TimeDomainGradientsMatchFiniteDifferences) {
 // Eigenvalue derivatives of the slowest parameter-dependent poles and of
 // the least damped fast pair, against central differences (tracking each
 // eigenvalue by nearness).
+// The context takes eigenvalues per strongly connected block of A's
+// pattern: the same set, to rounding, as a dense solver on the whole closed
+// loop, at points where the loop is stable and where it is not.
+TEST(GoalContext, EigenvaluesByBlockMatchTheDenseSolver) {
+  Architecture arch = testing::reference_architecture();
+  int compared = 0;
+  for (unsigned seed : {7u, 21u, 22u}) {
+    testing::set_reference_point(arch, seed, seed == 22u ? 0.5 : 0.3);
+    GoalContext c(arch);
+    c.prepare();
+    for (int model = 0; model < arch.num_models(); ++model) {
+      const Eigen::VectorXcd z = c.eigen(model).values;
+      const Eigen::MatrixXd a = c.closed_loop(model, false).system.a();
+      const Eigen::VectorXcd dense = Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues();
+      ASSERT_EQ(z.size(), dense.size());
+      // Match each dense eigenvalue to the nearest block one not yet taken.
+      std::vector<bool> taken(static_cast<std::size_t>(z.size()), false);
+      for (Eigen::Index i = 0; i < dense.size(); ++i) {
+        Eigen::Index best = -1;
+        for (Eigen::Index k = 0; k < z.size(); ++k) {
+          if (taken[static_cast<std::size_t>(k)]) continue;
+          if (best < 0 || std::abs(z(k) - dense(i)) < std::abs(z(best) - dense(i))) best = k;
+        }
+        taken[static_cast<std::size_t>(best)] = true;
+        // Clustered poles near z = 1 move by up to sqrt(eps ||A||) under a
+        // backward-stable solver: the two paths differ by ~3e-8 there.
+        EXPECT_LT(std::abs(z(best) - dense(i)), 1e-7) << "model " << model << " " << dense(i);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 3 * 3 * 34);
+}
+
 TEST(GoalContext, EigenvalueDerivativesMatchFiniteDifferences) {
   Architecture arch = testing::reference_architecture();
   testing::set_reference_point(arch, 7);

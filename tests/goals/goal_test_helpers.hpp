@@ -133,9 +133,14 @@ inline void set_reference_point(Architecture& arch, unsigned seed, double spread
 // Evaluates `goals` with gradients, then every tunable parameter at +-h
 // (h = step * max(1, |x|)), and checks each active piece's gradient against
 // the central difference: max_j |g_j - fd_j| <= tol * max(max_j |fd_j|, floor).
+// With `fourth_order`, also at +-2h, and the difference is the fourth-order
+// one, (8 (f(h) - f(-h)) - (f(2h) - f(-2h))) / (12 h): for values whose
+// rounding noise is large (eigenvalues of a loop with clustered poles), a
+// step large enough to drown the noise then still has a small truncation error.
 inline void expect_gradients_match_fd(Architecture& arch, GoalContext& context,
                                       const std::vector<const Goal*>& goals, double tol = 1e-5,
-                                      double step = 1e-6, double floor = 1e-5) {
+                                      double step = 1e-6, double floor = 1e-5,
+                                      bool fourth_order = false) {
   const std::vector<int>& tunables = context.tunables();
   const int np = static_cast<int>(tunables.size());
   std::vector<std::vector<GoalValue>> base(goals.size());
@@ -156,16 +161,22 @@ inline void expect_gradients_match_fd(Architecture& arch, GoalContext& context,
     }
   }
   std::vector<std::vector<GoalValue>> plus(goals.size()), minus(goals.size());
+  std::vector<std::vector<GoalValue>> plus2(goals.size()), minus2(goals.size());
+  const auto evaluate_at = [&](int index, double x, std::vector<std::vector<GoalValue>>& out) {
+    arch.set_parameter(index, x);
+    context.prepare();
+    for (std::size_t g = 0; g < goals.size(); ++g) goals[g]->evaluate(context, false, out[g]);
+  };
   for (int j = 0; j < np; ++j) {
     const int index = tunables[j];
     const double x0 = arch.parameter(index).value;
     const double h = step * std::max(1.0, std::abs(x0));
-    arch.set_parameter(index, x0 + h);
-    context.prepare();
-    for (std::size_t g = 0; g < goals.size(); ++g) goals[g]->evaluate(context, false, plus[g]);
-    arch.set_parameter(index, x0 - h);
-    context.prepare();
-    for (std::size_t g = 0; g < goals.size(); ++g) goals[g]->evaluate(context, false, minus[g]);
+    evaluate_at(index, x0 + h, plus);
+    evaluate_at(index, x0 - h, minus);
+    if (fourth_order) {
+      evaluate_at(index, x0 + 2 * h, plus2);
+      evaluate_at(index, x0 - 2 * h, minus2);
+    }
     for (std::size_t g = 0; g < goals.size(); ++g) {
       for (std::size_t m = 0; m < base[g].size(); ++m) {
         for (std::size_t p = 0; p < base[g][m].pieces.size(); ++p) {
@@ -175,7 +186,17 @@ inline void expect_gradients_match_fd(Architecture& arch, GoalContext& context,
             usable[g][m][p] = false;
             continue;
           }
-          fd[g][m][p](j) = (a.value - b.value) / (2 * h);
+          if (!fourth_order) {
+            fd[g][m][p](j) = (a.value - b.value) / (2 * h);
+            continue;
+          }
+          const GoalPiece& a2 = plus2[g][m].pieces[p];
+          const GoalPiece& b2 = minus2[g][m].pieces[p];
+          if (!a2.active || !b2.active) {
+            usable[g][m][p] = false;
+            continue;
+          }
+          fd[g][m][p](j) = (8.0 * (a.value - b.value) - (a2.value - b2.value)) / (12.0 * h);
         }
       }
     }

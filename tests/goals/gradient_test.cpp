@@ -44,8 +44,11 @@ std::vector<std::unique_ptr<Goal>> every_goal_kind(const Architecture& arch, boo
   return goals;
 }
 
-// Pole-based goals get a larger step: eigenvalues of the closed loop carry
-// rounding noise of ~1e-13, which a 1e-6 step would amplify to 1e-7.
+// Pole-based goals get a larger step and the fourth-order difference: a
+// clustered pair of closed-loop poles near z = 1 carries rounding noise of
+// up to ~1e-8, which a small step amplifies, and a plain central difference
+// with a step large enough to drown it has a truncation error at the 1e-5
+// tolerance (step 1e-4 passed or failed with the eigensolver's rounding).
 void check_every_goal(Architecture& arch, GoalContext& context,
                       const std::vector<std::unique_ptr<Goal>>& goals) {
   std::vector<const Goal*> frequency_and_time, poles;
@@ -53,7 +56,7 @@ void check_every_goal(Architecture& arch, GoalContext& context,
     (g->kind() == "poles" || g->kind() == "stability" ? poles : frequency_and_time).push_back(g.get());
   }
   testing::expect_gradients_match_fd(arch, context, frequency_and_time);
-  testing::expect_gradients_match_fd(arch, context, poles, 1e-5, 1e-4, 1e-3);
+  testing::expect_gradients_match_fd(arch, context, poles, 1e-5, 1e-3, 1e-3, true);
 }
 
 TEST(Gradients, SmallPiLoopWithDelay) {
