@@ -642,8 +642,9 @@ const ClosedLoopEigen& GoalContext::eigen(int model) {
     if (n > 0) {
       // A permuted to block triangular form by the strongly connected
       // components of its pattern has the diagonal blocks' eigenvalues: the
-      // command filters and feedforward filters sit outside the loop, so the
-      // QR iteration runs on the loop's block alone (QR costs n^3).
+      // command and feedforward filters sit outside the loops, so the QR
+      // iteration (n^3) runs on the loops' blocks alone (16 and 6 of the
+      // reference loop's 34 states).
       ensure_pattern(c, sys);
       const auto& a = sys.a();
       c.assigned.assign(n, 0);
