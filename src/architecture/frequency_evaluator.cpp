@@ -22,8 +22,65 @@ namespace {
 // LU with partial pivoting of a small square matrix (the closure is
 // plant-inputs sized): Eigen's blocked LU and triangular solves cost several
 // times the arithmetic at this size, and so does its element access in these
-// short loops: plain loops over the column-major storage. Allocation-free
-// once sized.
+// short loops: plain loops over the column-major storage, with the size a
+// compile-time constant up to 4 (a helicopter's four actuators) so that the
+// loops unroll. Allocation-free once sized.
+template <int N>  // N > 0: the size; N == 0: the size is `size`
+void lu_factor(cd* a, Eigen::Index size, int* perm, cd* inverse_diagonal) {
+  const Eigen::Index n = N > 0 ? N : size;  // a[i + j n] = LU(i, j)
+  for (Eigen::Index k = 0; k < n; ++k) {
+    cd* col_k = a + k * n;
+    Eigen::Index pivot = k;
+    double best = std::norm(col_k[k]);
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const double v = std::norm(col_k[i]);
+      if (v > best) {
+        best = v;
+        pivot = i;
+      }
+    }
+    perm[k] = static_cast<int>(pivot);
+    if (pivot != k) {
+      for (Eigen::Index j = 0; j < n; ++j) std::swap(a[k + j * n], a[pivot + j * n]);
+    }
+    const cd d = col_k[k];
+    // Singular: a non-finite reciprocal, so the solve gives inf/NaN, as a
+    // singular loop should.
+    const cd inv = complex_reciprocal(d);
+    inverse_diagonal[k] = inv;
+    if (d == 0.0) continue;
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      const cd l = complex_mul(col_k[i], inv);
+      col_k[i] = l;
+      if (l != 0.0) {
+        for (Eigen::Index j = k + 1; j < n; ++j) a[i + j * n] -= complex_mul(l, a[k + j * n]);
+      }
+    }
+  }
+}
+
+// One column: row interchanges, then forward and back substitution.
+template <int N>
+void lu_solve(const cd* a, Eigen::Index size, const int* perm, const cd* inverse_diagonal,
+              const cd* b, cd* x) {
+  const Eigen::Index n = N > 0 ? N : size;
+  for (Eigen::Index i = 0; i < n; ++i) x[i] = b[i];
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index p = perm[k];
+    if (p != k) std::swap(x[k], x[p]);
+  }
+  for (Eigen::Index i = 1; i < n; ++i) {
+    cd sum = x[i];
+    for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(a[i + j * n], x[j]);
+    x[i] = sum;
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    cd sum = x[i];
+    for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(a[i + j * n], x[j]);
+    x[i] = complex_mul(sum, inverse_diagonal[i]);
+  }
+}
+
 class SmallLu {
  public:
   void compute(const Eigen::MatrixXcd& m) {
@@ -31,35 +88,13 @@ class SmallLu {
     lu_ = m;
     perm_.resize(static_cast<std::size_t>(n));
     inverse_diagonal_.resize(n);
-    cd* a = lu_.data();  // a[i + j n] = LU(i, j)
-    for (Eigen::Index k = 0; k < n; ++k) {
-      cd* col_k = a + k * n;
-      Eigen::Index pivot = k;
-      double best = std::norm(col_k[k]);
-      for (Eigen::Index i = k + 1; i < n; ++i) {
-        const double v = std::norm(col_k[i]);
-        if (v > best) {
-          best = v;
-          pivot = i;
-        }
-      }
-      perm_[static_cast<std::size_t>(k)] = static_cast<int>(pivot);
-      if (pivot != k) {
-        for (Eigen::Index j = 0; j < n; ++j) std::swap(a[k + j * n], a[pivot + j * n]);
-      }
-      const cd d = col_k[k];
-      // Singular: a non-finite reciprocal, so the solve gives inf/NaN, as a
-      // singular loop should.
-      const cd inv = complex_reciprocal(d);
-      inverse_diagonal_(k) = inv;
-      if (d == 0.0) continue;
-      for (Eigen::Index i = k + 1; i < n; ++i) {
-        const cd l = complex_mul(col_k[i], inv);
-        col_k[i] = l;
-        if (l != 0.0) {
-          for (Eigen::Index j = k + 1; j < n; ++j) a[i + j * n] -= complex_mul(l, a[k + j * n]);
-        }
-      }
+    cd* a = lu_.data();
+    switch (n) {
+      case 1: lu_factor<1>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 2: lu_factor<2>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 3: lu_factor<3>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 4: lu_factor<4>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      default: lu_factor<0>(a, n, perm_.data(), inverse_diagonal_.data()); break;
     }
   }
   // Columns `cols[0..ncols)` of x = M^-1 rhs (x sized n x rhs.cols() once;
@@ -78,24 +113,17 @@ class SmallLu {
   }
 
  private:
-  // One column: row interchanges, then forward and back substitution.
   void solve_column(const cd* b, cd* x) const {
     const Eigen::Index n = lu_.rows();
     const cd* a = lu_.data();
-    for (Eigen::Index i = 0; i < n; ++i) x[i] = b[i];
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Eigen::Index p = perm_[static_cast<std::size_t>(k)];
-      if (p != k) std::swap(x[k], x[p]);
-    }
-    for (Eigen::Index i = 1; i < n; ++i) {
-      cd sum = x[i];
-      for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(a[i + j * n], x[j]);
-      x[i] = sum;
-    }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      cd sum = x[i];
-      for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(a[i + j * n], x[j]);
-      x[i] = complex_mul(sum, inverse_diagonal_(i));
+    const int* p = perm_.data();
+    const cd* d = inverse_diagonal_.data();
+    switch (n) {
+      case 1: lu_solve<1>(a, n, p, d, b, x); break;
+      case 2: lu_solve<2>(a, n, p, d, b, x); break;
+      case 3: lu_solve<3>(a, n, p, d, b, x); break;
+      case 4: lu_solve<4>(a, n, p, d, b, x); break;
+      default: lu_solve<0>(a, n, p, d, b, x); break;
     }
   }
 
