@@ -126,6 +126,7 @@ struct GoalContext::ModelCache {
   Eigen::PartialPivLU<Eigen::MatrixXd> observed_lu;
   Eigen::VectorXd mu, rhs;
   std::vector<int> sel_rows, sel_cols;           // positions in da_rows / da_cols kept
+  std::vector<std::vector<std::pair<int, double>>> term_entries;  // per adjoint term: (p, C)
   std::vector<int> sub_row_sel, sub_col_sel;     // da sub position -> kept position or -1
   ClosedLoopEigen eigen;
   long long eigen_version = -1;
@@ -766,11 +767,22 @@ void GoalContext::step_functional_gradient(int model, int input,
   lambda_.resize(no, steps + 2);
   lambda_.col(steps + 1).setZero();
   vec_b_.resize(no);
+  // Each term's output row on the co-reachable states, its nonzeros only
+  // (an output is one or two states: an angle, a filter's reference).
+  c.term_entries.resize(terms.size());
+  for (std::size_t q = 0; q < terms.size(); ++q) {
+    c.term_entries[q].clear();
+    for (int p = 0; p < no; ++p) {
+      const double v = sys.c()(terms[q].row, c.observed[p]);
+      if (v != 0.0) c.term_entries[q].emplace_back(p, v);
+    }
+  }
   for (int k = steps; k >= 0; --k) {
     vec_a_.noalias() = c.at_observed * lambda_.col(k + 1);
-    for (const auto& t : terms) {
+    for (std::size_t q = 0; q < terms.size(); ++q) {
+      const OutputWeights& t = terms[q];
       if (k < t.weights.size() && t.weights(k) != 0.0) {
-        for (int p = 0; p < no; ++p) vec_a_(p) += t.weights(k) * sys.c()(t.row, c.observed[p]);
+        for (const auto& [p, v] : c.term_entries[q]) vec_a_(p) += t.weights(k) * v;
       }
     }
     lambda_.col(k) = vec_a_;
