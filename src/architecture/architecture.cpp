@@ -399,7 +399,17 @@ int Architecture::parameter_index(const std::string& name) const {
   if (it == impl_->param_lookup.end()) {
     std::vector<std::string> names;
     for (const auto& p : impl_->params) names.push_back(p.name);
-    throw InputError(fmt::format("no parameter named '{}'{}", name, did_you_mean(name, names)));
+    std::string hint = did_you_mean(name, names);
+    // A block-qualified name ("roll.notch.wz") is too far from the short
+    // one ("roll.wz") for the edit distance: try the first and last parts.
+    const auto first = name.find('.'), last = name.rfind('.');
+    if (hint.empty() && first != std::string::npos && last != first) {
+      const std::string short_name = name.substr(0, first) + name.substr(last);
+      if (impl_->param_lookup.count(short_name) != 0) {
+        hint = " (did you mean '" + short_name + "'?)";
+      }
+    }
+    throw InputError(fmt::format("no parameter named '{}'{}", name, hint));
   }
   return it->second;
 }

@@ -236,6 +236,25 @@ TEST(Interconnection, AlgebraicLoopIsNamed) {
   EXPECT_NE(msg.find("err.out -> fb.out -> err.out"), std::string::npos) << msg;
 }
 
+// A parameter named with its block ("roll.notch.wz") is too far from its
+// name ("roll.wz") for the edit distance: the hint tries the first and last
+// parts.
+TEST(Interconnection, BlockQualifiedParameterNameGetsTheShortName) {
+  const Architecture arch = testing::reference_architecture();
+  try {
+    arch.parameter_index("roll.notch.wz");
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "no parameter named 'roll.notch.wz' (did you mean 'roll.wz'?)");
+  }
+  try {
+    arch.parameter_index("roll.pid.kP");
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "no parameter named 'roll.pid.kP' (did you mean 'roll.kP'?)");
+  }
+}
+
 TEST(Interconnection, UnknownModelChannelIsNamed) {
   Diagram d = unity_feedback(1.0);
   d.plant_outputs = {"yy"};
