@@ -443,6 +443,33 @@ void Architecture::set_parameter(int index, double value) {
   impl_->diagram.blocks[r.block].block->set_parameter(r.local, value);
 }
 
+void Architecture::set_parameters(const std::vector<int>& indices, const Eigen::VectorXd& values) {
+  if (values.size() != static_cast<Eigen::Index>(indices.size())) {
+    throw InputError(fmt::format("{} parameter values given for {} parameters", values.size(),
+                                 indices.size()));
+  }
+  // Per block, in the order the blocks first appear: one rebuild for all of
+  // its parameters, none when none changes.
+  std::vector<int> blocks;
+  for (int index : indices) {
+    const int b = impl_->params.at(index).block;
+    if (std::find(blocks.begin(), blocks.end(), b) == blocks.end()) blocks.push_back(b);
+  }
+  for (int b : blocks) {
+    Block& block = *impl_->diagram.blocks[b].block;
+    Eigen::VectorXd local = block.parameter_values();
+    bool changed = false;
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+      const ParameterRef& r = impl_->params[indices[k]];
+      if (r.block != b) continue;
+      const double v = values[static_cast<Eigen::Index>(k)];
+      changed = changed || local[r.local] != v;
+      local[r.local] = v;
+    }
+    if (changed) block.set_parameters(local);
+  }
+}
+
 int Architecture::num_signals() const { return static_cast<int>(impl_->signal_names.size()); }
 const std::string& Architecture::signal_name(int index) const { return impl_->signal_names.at(index); }
 int Architecture::signal_index(const std::string& name) const {

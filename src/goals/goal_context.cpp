@@ -183,12 +183,14 @@ void GoalContext::prepare() {
 }
 
 void GoalContext::sync_model_architectures() {
-  for (Architecture& copy : model_architectures_) {
-    for (int i = 0; i < architecture_.num_parameters(); ++i) {
-      const double v = architecture_.parameter(i).value;
-      if (copy.parameter(i).value != v) copy.set_parameter(i, v);
-    }
+  const int np = architecture_.num_parameters();
+  Eigen::VectorXd values(np);
+  std::vector<int> all(static_cast<std::size_t>(np));
+  for (int i = 0; i < np; ++i) {
+    all[static_cast<std::size_t>(i)] = i;
+    values(i) = architecture_.parameter(i).value;
   }
+  for (Architecture& copy : model_architectures_) copy.set_parameters(all, values);
 }
 
 // --- Frequency domain ------------------------------------------------------

@@ -49,10 +49,8 @@ class ContextEvaluator final : public GoalEvaluator {
                     sizeof(double) * static_cast<std::size_t>(last_.size())) == 0) {
       return;
     }
-    has_last_ = false;  // until every parameter is set (set_parameter may throw)
-    for (std::size_t i = 0; i < tunables_.size(); ++i) {
-      architecture_.set_parameter(tunables_[i], tunable_values[static_cast<Eigen::Index>(i)]);
-    }
+    has_last_ = false;  // until every parameter is set (set_parameters may throw)
+    architecture_.set_parameters(tunables_, tunable_values);
     context_.prepare();
     last_ = tunable_values;
     has_last_ = true;

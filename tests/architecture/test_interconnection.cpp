@@ -255,6 +255,42 @@ TEST(Interconnection, BlockQualifiedParameterNameGetsTheShortName) {
   }
 }
 
+// Setting several parameters at once rebuilds each block once: the closed
+// loop is that of setting them one by one, a block whose values do not
+// change keeps its revision, and a length mismatch is an input error.
+TEST(Interconnection, SetParametersMatchesOneByOne) {
+  Architecture together = testing::reference_architecture();
+  Architecture one_by_one = testing::reference_architecture();
+  const std::vector<int> tunables = together.tunable_parameters();
+  Eigen::VectorXd values(static_cast<Eigen::Index>(tunables.size()));
+  for (std::size_t i = 0; i < tunables.size(); ++i) {
+    values[static_cast<Eigen::Index>(i)] = together.parameter(tunables[i]).value * (1.0 + 0.01 * i);
+  }
+  values[0] = together.parameter(tunables[0]).value;  // unchanged: roll.kP
+  const int roll_pid = together.parameter_ref(tunables[0]).block;
+  const int heave_ff = together.parameter_ref(tunables.back()).block;
+  const std::uint64_t untouched = together.diagram().blocks[roll_pid].block->revision();
+  together.set_parameters(tunables, values);
+  for (std::size_t i = 0; i < tunables.size(); ++i) {
+    one_by_one.set_parameter(tunables[i], values[static_cast<Eigen::Index>(i)]);
+  }
+  for (int m = 0; m < together.num_models(); ++m) {
+    const StateSpace a = together.closed_loop(m, {"roll.cmd", "dlat"}, {"phi", "dlat"});
+    const StateSpace b = one_by_one.closed_loop(m, {"roll.cmd", "dlat"}, {"phi", "dlat"});
+    EXPECT_EQ(a.a(), b.a());
+    EXPECT_EQ(a.b(), b.b());
+    EXPECT_EQ(a.c(), b.c());
+    EXPECT_EQ(a.d(), b.d());
+  }
+  // roll.pid's kI and kD changed, so it was rebuilt; set again to the same
+  // values, nothing is.
+  EXPECT_NE(together.diagram().blocks[roll_pid].block->revision(), untouched);
+  const std::uint64_t after = together.diagram().blocks[heave_ff].block->revision();
+  together.set_parameters(tunables, values);
+  EXPECT_EQ(together.diagram().blocks[heave_ff].block->revision(), after);
+  EXPECT_THROW(together.set_parameters(tunables, values.head(3)), InputError);
+}
+
 TEST(Interconnection, UnknownModelChannelIsNamed) {
   Diagram d = unity_feedback(1.0);
   d.plant_outputs = {"yy"};

@@ -68,6 +68,11 @@ class Architecture {
   Eigen::VectorXd parameter_values() const;
   void set_parameter_values(const Eigen::VectorXd& values);  // every parameter
   void set_parameter(int index, double value);
+  // Parameters `indices` to `values` (same length), rebuilding each block
+  // once for all of its parameters and not at all when none of its values
+  // changes. InputError as set_parameter; a block that throws is left as it
+  // was, blocks before it keep their new values.
+  void set_parameters(const std::vector<int>& indices, const Eigen::VectorXd& values);
 
   // Signals.
   int num_signals() const;
