@@ -110,11 +110,16 @@ struct GoalContext::ModelCache {
     Eigen::MatrixXd a;
     Eigen::VectorXd b;
     Eigen::MatrixXd c;  // union outputs x reachable states
+    // The union outputs the reachable states move (nonzero rows of c), and
+    // those rows: the others are D alone in a step response.
+    std::vector<int> moved_rows;
+    Eigen::MatrixXd c_moved;
     long long version = -1;
     Eigen::PartialPivLU<Eigen::MatrixXd> i_minus_a;
     long long lu_version = -1;
   };
   std::vector<Reach> reach;
+  Eigen::MatrixXd y_moved;  // step(): C x on the moved rows
   // Adjoint scratch: the co-reachable states of the current request, the
   // transposed block of A on them, positions of states in the compact
   // vectors (-1: outside), and dA's sub-block selections.
@@ -565,6 +570,14 @@ void GoalContext::ensure_reach(int model, int input) {
     r.b(q) = sys.b()(states[q], input);
     r.c.col(q) = sys.c().col(states[q]);
   }
+  r.moved_rows.clear();
+  for (int row = 0; row < sys.num_outputs(); ++row) {
+    if (nr > 0 && !r.c.row(row).isZero(0.0)) r.moved_rows.push_back(row);
+  }
+  r.c_moved.resize(static_cast<Eigen::Index>(r.moved_rows.size()), nr);
+  for (std::size_t i = 0; i < r.moved_rows.size(); ++i) {
+    r.c_moved.row(static_cast<Eigen::Index>(i)) = r.c.row(r.moved_rows[i]);
+  }
   r.version = version_;
 }
 
@@ -587,8 +600,12 @@ const StepSimulation& GoalContext::step(int model, int input) {
       s.x.col(k + 1) += r.b;
     }
     s.y.resize(sys.num_outputs(), steps + 1);
-    s.y.noalias() = r.c * s.x;
-    s.y.colwise() += sys.d().col(input);
+    // y = C x + D u, C x only on the rows the reachable states move.
+    c.y_moved.noalias() = r.c_moved * s.x;
+    for (int row = 0; row < sys.num_outputs(); ++row) s.y.row(row).setConstant(sys.d()(row, input));
+    for (std::size_t i = 0; i < r.moved_rows.size(); ++i) {
+      s.y.row(r.moved_rows[i]) += c.y_moved.row(static_cast<Eigen::Index>(i));
+    }
     c.step_version[input] = version_;
     ++stats_.simulations;
   }
