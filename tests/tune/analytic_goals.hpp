@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -186,6 +187,16 @@ inline Piece linear(double a0, double a1, double c) {
             g[1] = a1;
             return g;
           }};
+}
+
+// `piece`, but not finite where x0 > limit: like an unstable loop's
+// overflowing step response.
+inline Piece not_finite_beyond(Piece piece, double limit) {
+  const auto value = piece.value;
+  piece.value = [=](const Eigen::VectorXd& x) {
+    return x[0] > limit ? std::numeric_limits<double>::infinity() : value(x);
+  };
+  return piece;
 }
 
 inline Piece padding() {

@@ -18,6 +18,7 @@ namespace {
 
 using testing::AnalyticProblem;
 using testing::linear;
+using testing::not_finite_beyond;
 using testing::padding;
 using testing::parameter_architecture;
 using testing::quadratic;
@@ -160,17 +161,7 @@ TEST_P(TuneAnalytic, HardGoalsOnlyMinimisesLargestHardValue) {
 TEST_P(TuneAnalytic, StabiliseFirstFromAStartWhereSoftGoalsAreNotFinite) {
   const Architecture arch = parameter_architecture({{3.0, -4.0, 4.0}, {2.0, -4.0, 4.0}});
   AnalyticProblem p;
-  p.add("tracking", false, {0},
-        {{testing::Piece{[](const Eigen::VectorXd& x) {
-                           return x[0] > 1.5 ? std::numeric_limits<double>::infinity()
-                                             : 1.0 + (x[0] - 0.5) * (x[0] - 0.5) +
-                                                   (x[1] - 0.5) * (x[1] - 0.5);
-                         },
-                         [](const Eigen::VectorXd& x) {
-                           Eigen::VectorXd g(2);
-                           g << 2.0 * (x[0] - 0.5), 2.0 * (x[1] - 0.5);
-                           return g;
-                         }}}});
+  p.add("tracking", false, {0}, {{not_finite_beyond(quadratic(0.5, 0.5, 1.0, 1.0), 1.5)}});
   p.add("stability", true, {0}, {{linear(1.0, 0.0, 0.0)}}).set_stabilising(true);
   TuneOptions o = options(1);
   const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), o);
@@ -201,17 +192,7 @@ TEST_P(TuneAnalytic, StabiliseFirstFromAStartWhereSoftGoalsAreNotFinite) {
 TEST_P(TuneAnalytic, NonFiniteTrialPointsAreRejectedNotFatal) {
   const Architecture arch = parameter_architecture({{-3.0, -4.0, 4.0}, {-3.0, -4.0, 4.0}});
   AnalyticProblem p;
-  p.add("tracking", false, {0},
-        {{testing::Piece{[](const Eigen::VectorXd& x) {
-                           return x[0] > 1.5 ? std::numeric_limits<double>::infinity()
-                                             : 1.0 + (x[0] - 0.5) * (x[0] - 0.5) +
-                                                   (x[1] - 0.5) * (x[1] - 0.5);
-                         },
-                         [](const Eigen::VectorXd& x) {
-                           Eigen::VectorXd g(2);
-                           g << 2.0 * (x[0] - 0.5), 2.0 * (x[1] - 0.5);
-                           return g;
-                         }}}});
+  p.add("tracking", false, {0}, {{not_finite_beyond(quadratic(0.5, 0.5, 1.0, 1.0), 1.5)}});
   const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), options(1));
   const StartSummary& s = r.summary.starts.at(0);
   EXPECT_NE(s.termination, TuneTermination::kNumericalFailure) << s.message;
