@@ -17,9 +17,6 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double kTwoPi = 6.28318530717958647692;
 
-// |re| + |im|: a cheap magnitude that is good enough to choose a pivot (LAPACK's cabs1).
-inline double abs1(const Complex& z) { return std::abs(z.real()) + std::abs(z.imag()); }
-
 // The point where G is evaluated for the real frequency w: s = jw or z = exp(jw Ts).
 inline Complex frequency_point(double w_rad_s, double ts) {
   if (ts > 0.0) return Complex(std::cos(w_rad_s * ts), std::sin(w_rad_s * ts));

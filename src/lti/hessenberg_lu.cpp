@@ -6,10 +6,6 @@
 
 namespace aerotune {
 
-namespace {
-double abs1(const std::complex<double>& z) { return std::abs(z.real()) + std::abs(z.imag()); }
-}  // namespace
-
 void HessenbergLu::compute(const Eigen::MatrixXd& h, std::complex<double> shift) {
   const Eigen::Index n = h.rows();
   u_.resize(n, n);

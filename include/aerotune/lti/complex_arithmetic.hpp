@@ -16,6 +16,10 @@ inline std::complex<double> complex_mul(const std::complex<double>& a,
   return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
 }
 
+// |re| + |im|: a cheap magnitude that is good enough to choose a pivot
+// (LAPACK's cabs1).
+inline double abs1(const std::complex<double>& z) { return std::abs(z.real()) + std::abs(z.imag()); }
+
 // 1 / z by Smith's method (no overflow for large |z|).
 inline std::complex<double> complex_reciprocal(const std::complex<double>& z) {
   if (std::abs(z.real()) >= std::abs(z.imag())) {
