@@ -433,9 +433,9 @@ void Architecture::set_parameter_values(const Eigen::VectorXd& values) {
     throw InputError(fmt::format("{} parameter values given, the architecture has {}", values.size(),
                                  num_parameters()));
   }
-  for (int i = 0; i < num_parameters(); ++i) {
-    if (values(i) != parameter(i).value) set_parameter(i, values(i));
-  }
+  std::vector<int> all(static_cast<std::size_t>(num_parameters()));
+  for (int i = 0; i < num_parameters(); ++i) all[static_cast<std::size_t>(i)] = i;
+  set_parameters(all, values);
 }
 
 void Architecture::set_parameter(int index, double value) {

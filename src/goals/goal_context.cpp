@@ -188,14 +188,8 @@ void GoalContext::prepare() {
 }
 
 void GoalContext::sync_model_architectures() {
-  const int np = architecture_.num_parameters();
-  Eigen::VectorXd values(np);
-  std::vector<int> all(static_cast<std::size_t>(np));
-  for (int i = 0; i < np; ++i) {
-    all[static_cast<std::size_t>(i)] = i;
-    values(i) = architecture_.parameter(i).value;
-  }
-  for (Architecture& copy : model_architectures_) copy.set_parameters(all, values);
+  const Eigen::VectorXd values = architecture_.parameter_values();
+  for (Architecture& copy : model_architectures_) copy.set_parameter_values(values);
 }
 
 // --- Frequency domain ------------------------------------------------------

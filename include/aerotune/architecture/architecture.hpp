@@ -66,7 +66,7 @@ class Architecture {
   int parameter_index(const std::string& name) const;  // InputError with did-you-mean
   std::vector<int> tunable_parameters() const;
   Eigen::VectorXd parameter_values() const;
-  void set_parameter_values(const Eigen::VectorXd& values);  // every parameter
+  void set_parameter_values(const Eigen::VectorXd& values);  // every parameter, as set_parameters
   void set_parameter(int index, double value);
   // Parameters `indices` to `values` (same length), rebuilding each block
   // once for all of its parameters and not at all when none of its values
