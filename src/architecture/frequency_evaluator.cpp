@@ -201,6 +201,9 @@ struct ClosedLoopFrequencyResponse::Impl {
   std::vector<GridBlockCache> grid_cache;
   std::size_t grid_size = 0;
   void block_responses(cd z, int k);
+  // Block b's response at grid point k from its cache (computed there on
+  // first use), or null when b is not cached (a tuned block).
+  const Eigen::MatrixXcd* cached_response(int b, cd z, int k);
   Eigen::MatrixXcd dg;
   Eigen::MatrixXcd u_rows, m_mat, dx, dy, tmp;
   // Whether the requested outputs see the plant at all (some measured row
@@ -343,32 +346,35 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
   }
 }
 
+const Eigen::MatrixXcd* ClosedLoopFrequencyResponse::Impl::cached_response(int b, cd z, int k) {
+  const Block& block = *arch->diagram().blocks[b].block;
+  GridBlockCache& cache = grid_cache[b];
+  if (cache.changes > kMaxChanges) return nullptr;
+  if (cache.revision != block.revision()) {  // new values: start over, or give up on a tuned block
+    if (cache.revision != 0) ++cache.changes;
+    cache.revision = block.revision();
+    if (cache.changes > kMaxChanges) {
+      cache.g = std::vector<Eigen::MatrixXcd>();
+      cache.have = std::vector<char>();
+      return nullptr;
+    }
+    cache.g.resize(grid_size);
+    cache.have.assign(grid_size, 0);
+  }
+  const auto at = static_cast<std::size_t>(k);
+  if (!cache.have[at]) {
+    block.frequency_response(z, cache.g[at]);
+    cache.have[at] = 1;
+  }
+  return &cache.g[at];
+}
+
 void ClosedLoopFrequencyResponse::Impl::block_responses(cd z, int k) {
   const auto& blocks = arch->diagram().blocks;
   for (int b : active_blocks) {
-    const Block& block = *blocks[b].block;
-    GridBlockCache& cache = grid_cache[b];
-    if (k >= 0 && cache.changes <= kMaxChanges) {
-      if (cache.revision != block.revision()) {
-        if (cache.revision != 0) ++cache.changes;
-        cache.revision = block.revision();
-        cache.have.assign(grid_size, 0);
-        if (cache.changes > kMaxChanges) {
-          cache.g = std::vector<Eigen::MatrixXcd>();
-        } else {
-          cache.g.resize(grid_size);
-        }
-      }
-      if (cache.changes <= kMaxChanges) {
-        if (!cache.have[static_cast<std::size_t>(k)]) {
-          block.frequency_response(z, cache.g[static_cast<std::size_t>(k)]);
-          cache.have[static_cast<std::size_t>(k)] = 1;
-        }
-        gp[b] = &cache.g[static_cast<std::size_t>(k)];
-        continue;
-      }
-    }
-    block.frequency_response(z, g[b]);
+    gp[b] = k >= 0 ? cached_response(b, z, k) : nullptr;
+    if (gp[b] != nullptr) continue;
+    blocks[b].block->frequency_response(z, g[b]);
     gp[b] = &g[b];
   }
 }
@@ -670,26 +676,26 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   if (plant_source != nullptr) {
     im.plant_eval = plant_source->plant_eval;
     im.plant_grid = plant_source->plant_grid;
-  }
-  auto plant_grid = std::make_shared<std::vector<std::vector<Eigen::MatrixXcd>>>();
-  if (plant_source == nullptr) plant_grid->resize(im.nm);
-  for (int m = 0; m < im.nm && plant_source == nullptr; ++m) {
-    const StateSpace& full = architecture.plant(m).realization();
-    const auto& in_ch = architecture.plant_input_channels(m);
-    const auto& out_ch = architecture.plant_output_channels(m);
-    Eigen::MatrixXd b(full.num_states(), im.nu), c(im.ny, full.num_states()), dd(im.ny, im.nu);
-    for (int i = 0; i < im.nu; ++i) b.col(i) = full.b().col(in_ch[i]);
-    for (int j = 0; j < im.ny; ++j) {
-      c.row(j) = full.c().row(out_ch[j]);
-      for (int i = 0; i < im.nu; ++i) dd(j, i) = full.d()(out_ch[j], in_ch[i]);
+  } else {
+    auto plant_grid = std::make_shared<std::vector<std::vector<Eigen::MatrixXcd>>>(im.nm);
+    for (int m = 0; m < im.nm; ++m) {
+      const StateSpace& full = architecture.plant(m).realization();
+      const auto& in_ch = architecture.plant_input_channels(m);
+      const auto& out_ch = architecture.plant_output_channels(m);
+      Eigen::MatrixXd b(full.num_states(), im.nu), c(im.ny, full.num_states()), dd(im.ny, im.nu);
+      for (int i = 0; i < im.nu; ++i) b.col(i) = full.b().col(in_ch[i]);
+      for (int j = 0; j < im.ny; ++j) {
+        c.row(j) = full.c().row(out_ch[j]);
+        for (int i = 0; i < im.nu; ++i) dd(j, i) = full.d()(out_ch[j], in_ch[i]);
+      }
+      im.plant_eval.emplace_back(StateSpace(full.a(), b, c, dd, full.sample_time()));
+      (*plant_grid)[m].resize(grid_.size());
+      for (std::size_t k = 0; k < grid_.size(); ++k) {
+        im.plant_eval[m].at_rad_s(grid_[k], (*plant_grid)[m][k]);
+      }
     }
-    im.plant_eval.emplace_back(StateSpace(full.a(), b, c, dd, full.sample_time()));
-    (*plant_grid)[m].resize(grid_.size());
-    for (std::size_t k = 0; k < grid_.size(); ++k) {
-      im.plant_eval[m].at_rad_s(grid_[k], (*plant_grid)[m][k]);
-    }
+    im.plant_grid = std::move(plant_grid);
   }
-  if (plant_source == nullptr) im.plant_grid = std::move(plant_grid);
   im.plant_memo.resize(Impl::kPlantMemo);
   for (auto& slot : im.plant_memo) slot.p.assign(im.nm, Eigen::MatrixXcd(im.ny, im.nu));
 
