@@ -726,14 +726,14 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
     c.shifted_lu.solve_adjoint_in_place(c.w);
     c.w /= c.w.norm();
   }
-  c.vr.noalias() = c.q * c.v.real();
-  c.vi.noalias() = c.q * c.v.imag();
-  c.v.real() = c.vr;
-  c.v.imag() = c.vi;
-  c.vr.noalias() = c.q * c.w.real();
-  c.vi.noalias() = c.q * c.w.imag();
-  c.w.real() = c.vr;
-  c.w.imag() = c.vi;
+  const auto back_to_a = [&c](Eigen::VectorXcd& u) {  // u := Q u, Q real
+    c.vr.noalias() = c.q * u.real();
+    c.vi.noalias() = c.q * u.imag();
+    u.real() = c.vr;
+    u.imag() = c.vi;
+  };
+  back_to_a(c.v);
+  back_to_a(c.w);
   const std::complex<double> wv = c.w.dot(c.v);  // w^H v
   if (!std::isfinite(std::abs(wv)) || std::abs(wv) < 1e-8) return false;
   // w^H A' v over the nonzero entries of the real A'.
