@@ -241,18 +241,10 @@ TEST(Interconnection, AlgebraicLoopIsNamed) {
 // parts.
 TEST(Interconnection, BlockQualifiedParameterNameGetsTheShortName) {
   const Architecture arch = testing::reference_architecture();
-  try {
-    arch.parameter_index("roll.notch.wz");
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "no parameter named 'roll.notch.wz' (did you mean 'roll.wz'?)");
-  }
-  try {
-    arch.parameter_index("roll.pid.kP");
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "no parameter named 'roll.pid.kP' (did you mean 'roll.kP'?)");
-  }
+  EXPECT_EQ(error_of([&] { arch.parameter_index("roll.notch.wz"); }),
+            "no parameter named 'roll.notch.wz' (did you mean 'roll.wz'?)");
+  EXPECT_EQ(error_of([&] { arch.parameter_index("roll.pid.kP"); }),
+            "no parameter named 'roll.pid.kP' (did you mean 'roll.kP'?)");
 }
 
 // Setting several parameters at once rebuilds each block once: the closed
