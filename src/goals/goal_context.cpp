@@ -10,6 +10,7 @@
 #include "aerotune/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/lti/hessenberg_lu.hpp"
+#include "aerotune/lti/small_matvec.hpp"
 
 namespace aerotune {
 
@@ -590,7 +591,7 @@ const StepSimulation& GoalContext::step(int model, int input) {
     s.x.resize(nr, steps + 1);
     s.x.col(0).setZero();
     for (int k = 0; k < steps; ++k) {
-      s.x.col(k + 1).noalias() = r.a * s.x.col(k);
+      small_matvec(r.a, s.x.col(k).data(), s.x.col(k + 1).data());
       s.x.col(k + 1) += r.b;
     }
     s.y.resize(sys.num_outputs(), steps + 1);
@@ -791,14 +792,14 @@ void GoalContext::step_functional_gradient(int model, int input,
     }
   }
   for (int k = steps; k >= 0; --k) {
-    vec_a_.noalias() = c.at_observed * lambda_.col(k + 1);
+    double* lambda_k = lambda_.col(k).data();
+    small_matvec(c.at_observed, lambda_.col(k + 1).data(), lambda_k);
     for (std::size_t q = 0; q < terms.size(); ++q) {
       const OutputWeights& t = terms[q];
       if (k < t.weights.size() && t.weights(k) != 0.0) {
-        for (const auto& [p, v] : c.term_entries[q]) vec_a_(p) += t.weights(k) * v;
+        for (const auto& [p, v] : c.term_entries[q]) lambda_k[p] += t.weights(k) * v;
       }
     }
-    lambda_.col(k) = vec_a_;
   }
   // dJ = sum_k lambda_{k+1}^T (dA x_k + dB u) + sum_k g_k^T (dC x_k + dD u),
   // the dA term from G = sum_k lambda_{k+1} x_k^T on the part of dA's
@@ -865,7 +866,9 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
   const int no = static_cast<int>(c.observed.size());
   lambda_.resize(no, kmax);
   for (int p = 0; p < no; ++p) lambda_(p, 0) = sys.c()(row, c.observed[p]);
-  for (int i = 1; i < kmax; ++i) lambda_.col(i).noalias() = c.at_observed * lambda_.col(i - 1);
+  for (int i = 1; i < kmax; ++i) {
+    small_matvec(c.at_observed, lambda_.col(i - 1).data(), lambda_.col(i).data());
+  }
   const int nr = static_cast<int>(c.sel_rows.size()), nc = static_cast<int>(c.sel_cols.size());
   c.lambda_sub.resize(nr, kmax);
   for (int i = 0; i < nr; ++i) {
