@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "aerotune/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
@@ -260,6 +261,17 @@ TEST(GoalContext, EigenvaluesByBlockMatchTheDenseSolver) {
   EXPECT_EQ(compared, 3 * 3 * 34);
 }
 
+// The eigenvalue of `model` nearest z with parameter p at `value` (the
+// context re-prepared): how the finite differences follow one eigenvalue.
+cd eigenvalue_near(Architecture& arch, GoalContext& c, int model, int p, double value, cd z) {
+  arch.set_parameter(p, value);
+  c.prepare();
+  const Eigen::VectorXcd zs = c.eigen(model).values;
+  Eigen::Index nearest = 0;
+  (zs.array() - z).abs().minCoeff(&nearest);
+  return zs(nearest);
+}
+
 TEST(GoalContext, EigenvalueDerivativesMatchFiniteDifferences) {
   Architecture arch = testing::reference_architecture();
   testing::set_reference_point(arch, 7);
@@ -284,19 +296,79 @@ TEST(GoalContext, EigenvalueDerivativesMatchFiniteDifferences) {
     for (int j = 0; j < np; ++j) {
       const int p = c.tunables()[j];
       const double x0 = arch.parameter(p).value, h = 1e-4 * std::max(1.0, std::abs(x0));
-      cd e[2];
-      for (int side = 0; side < 2; ++side) {
-        arch.set_parameter(p, side == 0 ? x0 + h : x0 - h);
-        c.prepare();
-        const Eigen::VectorXcd zs = c.eigen(model).values;
-        Eigen::Index nearest = 0;
-        (zs.array() - z(index)).abs().minCoeff(&nearest);
-        e[side] = zs(nearest);
-      }
+      const cd plus = eigenvalue_near(arch, c, model, p, x0 + h, z(index));
+      const cd minus = eigenvalue_near(arch, c, model, p, x0 - h, z(index));
       arch.set_parameter(p, x0);
-      numeric(j) = (e[0] - e[1]) / (2 * h);
+      numeric(j) = (plus - minus) / (2 * h);
     }
     expect_close(analytic, numeric, "eigenvalue " + std::to_string(index));
+  }
+}
+
+// Every eigenvalue at least 1e-2 from the others (FD of a clustered pair is
+// rounding noise), analytic against central differences. Returns how many
+// were checked.
+int check_separated_eigenvalue_derivatives(Architecture& arch, GoalContext& c, int model) {
+  const int np = static_cast<int>(c.tunables().size());
+  c.prepare();
+  const Eigen::VectorXcd z = c.eigen(model).values;
+  int checked = 0;
+  for (int index = 0; index < z.size(); ++index) {
+    if (z(index).imag() < 0.0) continue;
+    double gap = std::numeric_limits<double>::infinity();
+    for (int other = 0; other < z.size(); ++other) {
+      if (other != index) gap = std::min(gap, std::abs(z(other) - z(index)));
+    }
+    if (gap < 1e-2) continue;
+    Eigen::VectorXcd analytic;
+    c.prepare();
+    if (!c.eigenvalue_derivative(model, index, analytic)) continue;
+    Eigen::VectorXcd numeric(np);
+    for (int j = 0; j < np; ++j) {
+      const int p = c.tunables()[j];
+      const double x0 = arch.parameter(p).value, h = 1e-4 * std::max(1.0, std::abs(x0));
+      cd e[4];  // at x0 + h, x0 - h, x0 + 2h, x0 - 2h
+      const double offsets[4] = {h, -h, 2 * h, -2 * h};
+      for (int side = 0; side < 4; ++side) {
+        e[side] = eigenvalue_near(arch, c, model, p, x0 + offsets[side], z(index));
+      }
+      arch.set_parameter(p, x0);
+      numeric(j) = (8.0 * (e[0] - e[1]) - (e[2] - e[3])) / (12 * h);  // fourth order
+    }
+    c.prepare();
+    // Floor 1e-2 on the scale: derivatives that are exactly zero (a fixed
+    // filter's poles) against differences at rounding level.
+    const double scale = std::max(numeric.cwiseAbs().maxCoeff(), 1e-2);
+    EXPECT_LE((analytic - numeric).cwiseAbs().maxCoeff(), 1e-5 * scale)
+        << "eigenvalue " << index << " = " << z(index) << "\n analytic " << analytic.transpose()
+        << "\n numeric  " << numeric.transpose();
+    ++checked;
+  }
+  return checked;
+}
+
+// The derivatives are taken on each eigenvalue's own block of the block
+// triangular A, which needs every dA entry between blocks to lie on an edge
+// of A. Both cases: a generic point (blocks: loops, filters, feedforward
+// states), and gains at exactly 0 whose dA still has the edges they cut:
+// the feedforward gains' from the command filters into the loops, and the
+// yaw and heave integrator gains', without which the integrators' poles sit
+// outside the loops at z = 1 and kI moves them (whole matrix).
+TEST(GoalContext, EigenvalueDerivativesOnBlocksAndOnTheWholeMatrix) {
+  for (const bool cut : {false, true}) {
+    SCOPED_TRACE(cut ? "gains at 0" : "generic point");
+    Architecture arch = testing::reference_architecture();
+    testing::set_reference_point(arch, 11);
+    if (cut) {
+      for (const std::string ax : {"roll", "pitch", "yaw", "heave"}) {
+        arch.set_parameter(arch.parameter_index(ax + ".a"), 0.0);
+        arch.set_parameter(arch.parameter_index(ax + ".c"), 0.0);
+      }
+      arch.set_parameter(arch.parameter_index("yaw.kI"), 0.0);
+      arch.set_parameter(arch.parameter_index("heave.kI"), 0.0);
+    }
+    GoalContext c(arch);
+    EXPECT_GE(check_separated_eigenvalue_derivatives(arch, c, 2), 8);
   }
 }
 
