@@ -17,6 +17,9 @@ namespace scalar {
 struct Ops {
   using Vector = double;
   static constexpr int kWidth = 1;
+  static constexpr bool kMaskedTail = false;
+  template <int T> static Vector load_first(const double*) { return 0.0; }
+  template <int T> static void store_first(double*, Vector) {}
   static Vector zero() { return 0.0; }
   static Vector broadcast(double v) { return v; }
   static Vector load(const double* p) { return *p; }
@@ -32,6 +35,9 @@ namespace sse2 {  // part of every x86-64 processor
 struct Ops {
   using Vector = __m128d;
   static constexpr int kWidth = 2;
+  static constexpr bool kMaskedTail = false;  // one row left over: a double
+  template <int T> static Vector load_first(const double*) { return _mm_setzero_pd(); }
+  template <int T> static void store_first(double*, Vector) {}
   static Vector zero() { return _mm_setzero_pd(); }
   static Vector broadcast(double v) { return _mm_set1_pd(v); }
   static Vector load(const double* p) { return _mm_loadu_pd(p); }
@@ -53,6 +59,17 @@ namespace avx {
 struct Ops {
   using Vector = __m256d;
   static constexpr int kWidth = 4;
+  // The first T (1-3) lanes; the others read nothing and are not written.
+  static constexpr bool kMaskedTail = true;
+  template <int T> static __m256i first_lanes() {
+    return _mm256_setr_epi64x(T > 0 ? -1 : 0, T > 1 ? -1 : 0, T > 2 ? -1 : 0, 0);
+  }
+  template <int T> static Vector load_first(const double* p) {
+    return _mm256_maskload_pd(p, first_lanes<T>());
+  }
+  template <int T> static void store_first(double* p, Vector v) {
+    _mm256_maskstore_pd(p, first_lanes<T>(), v);
+  }
   static Vector zero() { return _mm256_setzero_pd(); }
   static Vector broadcast(double v) { return _mm256_set1_pd(v); }
   static Vector load(const double* p) { return _mm256_loadu_pd(p); }

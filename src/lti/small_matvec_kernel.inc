@@ -8,14 +8,19 @@
 // 16 vector registers of SSE2 and AVX.
 constexpr int kMaxVectors = 8;
 
-// P full vectors of W rows plus T < W single rows, all summed over every
-// column in one pass (the single rows' chains overlap the vectors' work).
+// P full vectors of W rows plus T < W rows more, all summed over every
+// column in one pass: the T rows as one masked vector where Ops has masked
+// loads (kMaskedTail), else as single doubles (their chains overlap the
+// vectors' work).
 template <class Ops, int P, int T>
 void row_block(Eigen::Index n, const double* a, Eigen::Index lda, const double* x, double* y) {
+  constexpr bool masked = T > 0 && Ops::kMaskedTail;
+  constexpr int single = masked ? 0 : T;
   typename Ops::Vector acc[P > 0 ? P : 1];
-  double tail[T > 0 ? T : 1];
+  typename Ops::Vector tail_vector = Ops::zero();
+  double tail[single > 0 ? single : 1];
   for (int p = 0; p < P; ++p) acc[p] = Ops::zero();
-  for (int t = 0; t < T; ++t) tail[t] = 0.0;
+  for (int t = 0; t < single; ++t) tail[t] = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
     const double* col = a + j * lda;
     const double xj = x[j];
@@ -24,10 +29,14 @@ void row_block(Eigen::Index n, const double* a, Eigen::Index lda, const double* 
 #pragma GCC unroll 8
 #endif
     for (int p = 0; p < P; ++p) acc[p] = Ops::add(acc[p], Ops::mul(Ops::load(col + Ops::kWidth * p), xv));
-    for (int t = 0; t < T; ++t) tail[t] += col[Ops::kWidth * P + t] * xj;
+    if constexpr (masked) {
+      tail_vector = Ops::add(tail_vector, Ops::mul(Ops::template load_first<T>(col + Ops::kWidth * P), xv));
+    }
+    for (int t = 0; t < single; ++t) tail[t] += col[Ops::kWidth * P + t] * xj;
   }
   for (int p = 0; p < P; ++p) Ops::store(y + Ops::kWidth * p, acc[p]);
-  for (int t = 0; t < T; ++t) y[Ops::kWidth * P + t] = tail[t];
+  if constexpr (masked) Ops::template store_first<T>(y + Ops::kWidth * P, tail_vector);
+  for (int t = 0; t < single; ++t) y[Ops::kWidth * P + t] = tail[t];
 }
 
 using RowBlock = void (*)(Eigen::Index, const double*, Eigen::Index, const double*, double*);
