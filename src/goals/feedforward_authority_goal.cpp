@@ -60,7 +60,11 @@ class FeedforwardAuthorityGoal final : public Goal {
   int pieces_per_model() const override { return per_loop() * static_cast<int>(loops_.size()); }
 
   void evaluate(GoalContext& context, bool gradient, std::vector<GoalValue>& out) const override {
-    const int handle = context.time_request(inputs_, outputs_, steps_);
+    // One request per loop: loop l's step is read at its own output only.
+    std::vector<int> handles(loops_.size());
+    for (std::size_t l = 0; l < loops_.size(); ++l) {
+      handles[l] = context.time_request({inputs_[l]}, {outputs_[l]}, steps_);
+    }
     const int np = context.num_tunables();
     const double scale = std::abs(config_.step_size) / limit_;
     out.resize(models().size());
@@ -75,8 +79,8 @@ class FeedforwardAuthorityGoal final : public Goal {
       double best = -1.0;
       std::string best_where;
       for (std::size_t l = 0; l < loops_.size(); ++l) {
-        const int input = context.time_inputs(handle)[l];
-        const int row = context.time_outputs(handle)[l];
+        const int input = context.time_inputs(handles[l])[0];
+        const int row = context.time_outputs(handles[l])[0];
         const StepSimulation& sim = context.step(v.model, input);
         const auto y = sim.y.row(row).head(steps_ + 1);
         if (!y.allFinite()) {

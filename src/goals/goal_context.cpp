@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/error.hpp"
@@ -108,19 +109,26 @@ struct GoalContext::ModelCache {
   // Per union input: the reachable block of A and B (for step and
   // step_final_value) and the factorisation of I - A on it.
   struct Reach {
+    std::vector<int> states;  // reachable from the input, ascending
     Eigen::MatrixXd a;
     Eigen::VectorXd b;
     Eigen::MatrixXd c;  // union outputs x reachable states
-    // The union outputs the reachable states move (nonzero rows of c), and
-    // those rows: the others are D alone in a step response.
-    std::vector<int> moved_rows;
-    Eigen::MatrixXd c_moved;
+    // The simulated block (StepSimulation::states): A, B on it, and the
+    // outputs requested with this input that it moves, with their C.
+    Eigen::MatrixXd sim_a, sim_c;
+    Eigen::VectorXd sim_b;
+    std::vector<int> sim_rows;
+    // States a gradient needs beyond what A's pattern shows (a parameter at
+    // exactly 0 cuts an edge its dA still has), added this version.
+    std::vector<int> extra;
     long long version = -1;
     Eigen::PartialPivLU<Eigen::MatrixXd> i_minus_a;
     long long lu_version = -1;
   };
   std::vector<Reach> reach;
   Eigen::MatrixXd y_moved;  // step(): C x on the moved rows
+  std::vector<int> candidates, sim_pos;  // simulated-block scratch
+  std::vector<char> in_reach;
   // Adjoint scratch: the co-reachable states of the current request, the
   // transposed block of A on them, positions of states in the compact
   // vectors (-1: outside), and dA's sub-block selections.
@@ -397,6 +405,9 @@ int GoalContext::time_request(const std::vector<std::string>& inputs,
       return static_cast<int>(h);
     }
   }
+  // A new request can pair known signals anew: the simulations' output
+  // sets change (on first use only; a goal asks the same each evaluation).
+  union_changed_ = true;
   time_requests_.push_back(std::move(t));
   return static_cast<int>(time_requests_.size()) - 1;
 }
@@ -418,6 +429,16 @@ void GoalContext::ensure_union() {
     m->step_version.assign(union_inputs_.size(), -1);
     m->reach.assign(union_inputs_.size(), ModelCache::Reach{});
     m->pattern_version = -1;
+  }
+  input_rows_.assign(union_inputs_.size(), {});
+  for (const TimeRequest& t : time_requests_) {
+    for (int i : t.inputs) {
+      input_rows_[i].insert(input_rows_[i].end(), t.outputs.begin(), t.outputs.end());
+    }
+  }
+  for (auto& rows : input_rows_) {
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
   }
   union_changed_ = false;
 }
@@ -570,7 +591,7 @@ void GoalContext::ensure_reach(int model, int input) {
   const StateSpace& sys = closed_loop(model, false).system;
   ensure_pattern(c, sys);
   const int n = sys.num_states();
-  std::vector<int>& states = c.steps[input].states;
+  std::vector<int>& states = r.states;
   c.mark.assign(n, 0);
   for (int i = 0; i < n; ++i) c.mark[i] = sys.b()(i, input) != 0.0 ? 1 : 0;
   close_set(c.from, c.mark, c.stack, states);
@@ -583,15 +604,84 @@ void GoalContext::ensure_reach(int model, int input) {
     r.b(q) = sys.b()(states[q], input);
     r.c.col(q) = sys.c().col(states[q]);
   }
-  r.moved_rows.clear();
-  for (int row = 0; row < sys.num_outputs(); ++row) {
-    if (nr > 0 && !r.c.row(row).isZero(0.0)) r.moved_rows.push_back(row);
-  }
-  r.c_moved.resize(static_cast<Eigen::Index>(r.moved_rows.size()), nr);
-  for (std::size_t i = 0; i < r.moved_rows.size(); ++i) {
-    r.c_moved.row(static_cast<Eigen::Index>(i)) = r.c.row(r.moved_rows[i]);
-  }
+  r.extra.clear();
   r.version = version_;
+  select_simulated(c, sys, input);
+}
+
+void GoalContext::select_simulated(ModelCache& c, const StateSpace& sys, int input) {
+  ModelCache::Reach& r = c.reach[input];
+  const int n = sys.num_states();
+  // The reachable states that an output requested with this input reads,
+  // directly or through other states, closed over A's predecessors: the
+  // rest move no requested output (the command filters and feedforward of
+  // the other axes, the loops' states no output of this axis sees).
+  c.mark.assign(n, 0);
+  for (int row : input_rows_[input]) {
+    for (int i = 0; i < n; ++i) {
+      if (sys.c()(row, i) != 0.0) c.mark[i] = 1;
+    }
+  }
+  for (int j : r.extra) c.mark[j] = 1;
+  close_set(c.into, c.mark, c.stack, c.candidates);
+  std::vector<int>& sim = c.steps[input].states;
+  sim.clear();
+  std::set_intersection(r.states.begin(), r.states.end(), c.candidates.begin(), c.candidates.end(),
+                        std::back_inserter(sim));
+  const int ns = static_cast<int>(sim.size());
+  r.sim_a.resize(ns, ns);
+  r.sim_b.resize(ns);
+  for (int q = 0; q < ns; ++q) {
+    for (int p = 0; p < ns; ++p) r.sim_a(p, q) = sys.a()(sim[p], sim[q]);
+    r.sim_b(q) = sys.b()(sim[q], input);
+  }
+  r.sim_rows.clear();
+  for (int row : input_rows_[input]) {
+    bool moved = false;
+    for (int q = 0; q < ns && !moved; ++q) moved = sys.c()(row, sim[q]) != 0.0;
+    if (moved) r.sim_rows.push_back(row);
+  }
+  r.sim_c.resize(static_cast<Eigen::Index>(r.sim_rows.size()), ns);
+  for (std::size_t i = 0; i < r.sim_rows.size(); ++i) {
+    for (int q = 0; q < ns; ++q) {
+      r.sim_c(static_cast<Eigen::Index>(i), q) = sys.c()(r.sim_rows[i], sim[q]);
+    }
+  }
+  c.step_version[input] = -1;
+}
+
+bool GoalContext::cover_gradient(ModelCache& c, const ClosedLoopModel& loop, int input,
+                                 const std::vector<int>& rows) {
+  ModelCache::Reach& r = c.reach[input];
+  const int n = loop.system.num_states();
+  const std::vector<int>& sim = c.steps[input].states;
+  c.sim_pos.assign(n, -1);
+  for (std::size_t p = 0; p < sim.size(); ++p) c.sim_pos[sim[p]] = static_cast<int>(p);
+  c.in_reach.assign(n, 0);
+  for (int i : r.states) c.in_reach[i] = 1;
+  bool widened = false;
+  const auto need = [&](int j) {
+    if (c.in_reach[j] && c.sim_pos[j] < 0) {
+      r.extra.push_back(j);
+      c.sim_pos[j] = n;  // asked for once
+      widened = true;
+    }
+  };
+  // dA x on the rows the adjoint covers (observe() ran for `rows`), and dC x.
+  for (const auto& list : c.da_entries) {
+    for (const auto& e : list) {
+      if (c.observed_pos[e.row] >= 0) need(e.col);
+    }
+  }
+  for (const RealizationDerivative& d : loop.derivatives.derivatives) {
+    for (int row : rows) {
+      for (int i = 0; i < n; ++i) {
+        if (d.dc(row, i) != 0.0) need(i);
+      }
+    }
+  }
+  if (widened) select_simulated(c, loop.system, input);
+  return widened;
 }
 
 const StepSimulation& GoalContext::step(int model, int input) {
@@ -603,21 +693,22 @@ const StepSimulation& GoalContext::step(int model, int input) {
     const StateSpace& sys = closed_loop(model, false).system;
     ensure_reach(model, input);
     const ModelCache::Reach& r = c.reach[input];
-    const int nr = static_cast<int>(r.b.size());
+    const int ns = static_cast<int>(r.sim_b.size());
     const int steps = union_steps_;
     StepSimulation& s = c.steps[input];
-    s.x.resize(nr, steps + 1);
+    s.x.resize(ns, steps + 1);
     s.x.col(0).setZero();
     for (int k = 0; k < steps; ++k) {
-      small_matvec(r.a, s.x.col(k).data(), s.x.col(k + 1).data());
-      s.x.col(k + 1) += r.b;
+      small_matvec(r.sim_a, s.x.col(k).data(), s.x.col(k + 1).data());
+      s.x.col(k + 1) += r.sim_b;
     }
-    s.y.resize(sys.num_outputs(), steps + 1);
-    // y = C x + D u, C x only on the rows the reachable states move.
-    c.y_moved.noalias() = r.c_moved * s.x;
-    for (int row = 0; row < sys.num_outputs(); ++row) s.y.row(row).setConstant(sys.d()(row, input));
-    for (std::size_t i = 0; i < r.moved_rows.size(); ++i) {
-      s.y.row(r.moved_rows[i]) += c.y_moved.row(static_cast<Eigen::Index>(i));
+    // y = C x + D u on the requested rows, C x only where the simulated
+    // states move them; the rows no request pairs with this input are NaN.
+    s.y.setConstant(sys.num_outputs(), steps + 1, std::numeric_limits<double>::quiet_NaN());
+    for (int row : input_rows_[input]) s.y.row(row).setConstant(sys.d()(row, input));
+    c.y_moved.noalias() = r.sim_c * s.x;
+    for (std::size_t i = 0; i < r.sim_rows.size(); ++i) {
+      s.y.row(r.sim_rows[i]) += c.y_moved.row(static_cast<Eigen::Index>(i));
     }
     c.step_version[input] = version_;
     ++stats_.simulations;
@@ -860,6 +951,7 @@ void GoalContext::step_functional_gradient(int model, int input,
   c.rows.clear();
   for (const auto& t : terms) c.rows.push_back(t.row);
   observe(c, sys, c.rows);
+  if (cover_gradient(c, loop, input, c.rows)) step(model, input);
   select_adjoint_block(c, sim.states);
   const int no = static_cast<int>(c.observed.size());
   // lambda_k = A^T lambda_{k+1} + C^T g_k, k = steps..0, lambda_{steps+1} = 0,
@@ -935,6 +1027,9 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
   }
   ++stats_.adjoint_passes;
   ModelCache& c = *models_[model];
+  c.rows.assign(1, row);
+  observe(c, sys, c.rows);
+  if (cover_gradient(c, loop, input, c.rows)) step(model, input);
   for (std::size_t s = 0; s < samples.size(); ++s) {
     const int k = samples[s];
     for (int j = 0; j < np; ++j) {
@@ -943,11 +1038,9 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
     }
   }
   if (n == 0 || kmax == 0) return;
-  // mu_i = (A^T)^i c^T on the states that reach the output: the adjoint of
-  // one output sample, shared by every sample of that output (y_k depends
-  // on x_j through mu_{k-1-j}).
-  c.rows.assign(1, row);
-  observe(c, sys, c.rows);
+  // mu_i = (A^T)^i c^T on the states that reach the output (observe()
+  // above): the adjoint of one output sample, shared by every sample of
+  // that output (y_k depends on x_j through mu_{k-1-j}).
   select_adjoint_block(c, sim.states);
   const int no = static_cast<int>(c.observed.size());
   lambda_.resize(no, kmax);
@@ -1003,7 +1096,7 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
   // solves the reachable block.
   ensure_reach(model, input);
   ModelCache::Reach& r = c.reach[input];
-  const std::vector<int>& states = c.steps[input].states;
+  const std::vector<int>& states = r.states;
   const int nx = static_cast<int>(states.size());
   if (r.lu_version != version_) {
     r.i_minus_a.compute(Eigen::MatrixXd::Identity(nx, nx) - r.a);

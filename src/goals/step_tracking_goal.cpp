@@ -47,7 +47,12 @@ class StepTrackingGoal final : public Goal {
   int pieces_per_model() const override { return static_cast<int>(loops_.size()); }
 
   void evaluate(GoalContext& context, bool gradient, std::vector<GoalValue>& out) const override {
-    const int handle = context.time_request(inputs_, outputs_, steps_);
+    // One request per loop: loop l's step is read at its own outputs only.
+    std::vector<int> handles(loops_.size());
+    for (std::size_t l = 0; l < loops_.size(); ++l) {
+      handles[l] =
+          context.time_request({inputs_[l]}, {outputs_[2 * l], outputs_[2 * l + 1]}, steps_);
+    }
     const int np = context.num_tunables();
     out.resize(models().size());
     std::vector<OutputWeights> terms(2);
@@ -58,9 +63,9 @@ class StepTrackingGoal final : public Goal {
       context.closed_loop(v.model, gradient);
       double best = -1.0;
       for (std::size_t l = 0; l < loops_.size(); ++l) {
-        const int input = context.time_inputs(handle)[l];
-        const int row_y = context.time_outputs(handle)[2 * l];
-        const int row_r = context.time_outputs(handle)[2 * l + 1];
+        const int input = context.time_inputs(handles[l])[0];
+        const int row_y = context.time_outputs(handles[l])[0];
+        const int row_r = context.time_outputs(handles[l])[1];
         const StepSimulation& sim = context.step(v.model, input);
         const auto y = sim.y.row(row_y).head(steps_ + 1);
         const auto r = sim.y.row(row_r).head(steps_ + 1);

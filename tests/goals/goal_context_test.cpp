@@ -148,12 +148,29 @@ TEST(GoalContext, StepSimulationMatchesLti) {
   EXPECT_EQ(c.union_steps(), 150);
   c.prepare();
   const StateSpace cl = arch.closed_loop(1, {"roll.cmd", "heave.cmd"}, {"phi", "roll.u_ff", "hdot"});
+  // Requested pairs: roll.cmd with all three outputs (h1 and h2), heave.cmd
+  // with hdot and phi (h2): its roll.u_ff row is not simulated (NaN).
+  const bool requested[2][3] = {{true, true, true}, {true, false, true}};
   for (int i = 0; i < 2; ++i) {
     const StepSimulation& s = c.step(1, i);
     const SimulationResult r = step_response(cl, i, 151);
     ASSERT_EQ(s.y.cols(), 151);
-    EXPECT_LT((s.y.transpose() - r.y).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, r.y.cwiseAbs().maxCoeff()));
+    ASSERT_EQ(s.y.rows(), 3);
+    for (int row = 0; row < 3; ++row) {
+      if (!requested[i][row]) {
+        EXPECT_TRUE(s.y.row(row).array().isNaN().all()) << "input " << i << " row " << row;
+        continue;
+      }
+      ASSERT_TRUE(s.y.row(row).allFinite()) << "input " << i << " row " << row;
+      EXPECT_LT((s.y.row(row).transpose() - r.y.col(row)).cwiseAbs().maxCoeff(),
+                1e-12 * std::max(1.0, r.y.col(row).cwiseAbs().maxCoeff()))
+          << "input " << i << " row " << row;
+    }
   }
+  // Only what the requested outputs depend on is simulated: the heave step
+  // read at hdot and phi needs neither the roll command filter nor the
+  // heave feedforward's own state (which moves only heave.u_ff).
+  EXPECT_LT(c.step(1, 1).states.size(), static_cast<std::size_t>(cl.num_states()));
   // Steady state against the DC gain.
   double v = 0.0;
   ASSERT_TRUE(c.step_final_value(1, 1, 2, v, nullptr));
@@ -222,6 +239,55 @@ TEST(GoalContext, TimeDomainGradientsMatchFiniteDifferences) {
     expect_close(g_samples.col(s).cast<cd>(), fd_samples.col(s).cast<cd>(), "sample");
   }
   expect_close(g_final.cast<cd>(), fd_final.cast<cd>(), "final value");
+}
+
+// A gain at exactly 0 cuts the path from the command into the plant, so by
+// A's pattern the command filter moves no output; the gain's dA still has
+// that edge, and its gradient needs the filter's states. The simulation
+// widens to them (without, the gains' gradients come out 0).
+TEST(GoalContext, TimeDomainGradientsAtAGainOfExactlyZero) {
+  testing::SmallLoopOptions o;
+  o.k = 0.0;
+  o.ff_a = 0.0;
+  o.ff_c = 0.0;
+  Architecture arch = testing::small_loop(o);
+  GoalContext c(arch);
+  c.time_request({"cmd"}, {"y"}, 80);
+  const int np = static_cast<int>(c.tunables().size());
+  std::vector<OutputWeights> terms(1);
+  terms[0].row = 0;
+  terms[0].weights = Eigen::VectorXd::LinSpaced(81, 1.0, 0.2);
+  const std::vector<int> samples = {5, 40, 80};
+  c.prepare();
+  EXPECT_EQ(c.step(0, 0).y.row(0).cwiseAbs().maxCoeff(), 0.0);  // nothing reaches y
+  Eigen::VectorXd g_functional(np);
+  c.step_functional_gradient(0, 0, terms, g_functional);
+  Eigen::MatrixXd g_samples;
+  c.step_sample_gradients(0, 0, 0, samples, g_samples);
+  Eigen::VectorXd fd_functional(np);
+  Eigen::MatrixXd fd_samples(np, 3);
+  for (int j = 0; j < np; ++j) {
+    const int p = c.tunables()[j];
+    const double x0 = arch.parameter(p).value, h = 1e-6 * std::max(1.0, std::abs(x0));
+    double f[2], y[2][3];
+    for (int side = 0; side < 2; ++side) {
+      arch.set_parameter(p, side == 0 ? x0 + h : x0 - h);
+      c.prepare();
+      const StepSimulation& s = c.step(0, 0);
+      f[side] = s.y.row(0).dot(terms[0].weights.transpose());
+      for (int k = 0; k < 3; ++k) y[side][k] = s.y(0, samples[k]);
+    }
+    arch.set_parameter(p, x0);
+    fd_functional(j) = (f[0] - f[1]) / (2 * h);
+    for (int k = 0; k < 3; ++k) fd_samples(j, k) = (y[0][k] - y[1][k]) / (2 * h);
+  }
+  c.prepare();
+  EXPECT_GT(fd_functional.cwiseAbs().maxCoeff(), 1e-2);  // the cut gains do move y
+  expect_close(g_functional.cast<cd>(), fd_functional.cast<cd>(), "functional");
+  for (int k = 0; k < 3; ++k) {
+    expect_close(g_samples.col(k).cast<cd>(), fd_samples.col(k).cast<cd>(),
+                 "sample " + std::to_string(samples[k]));
+  }
 }
 
 // Eigenvalue derivatives of the slowest parameter-dependent poles and of

@@ -92,11 +92,15 @@ struct ClosedLoopModel {
 
 // A unit-step simulation: step on one union input at k = 0, samples
 // k = 0..steps (both ends). Column k of y holds the union outputs
-// y_k = C x_k + D e_input. Only the states the input reaches are simulated
-// (the others stay exactly zero): row i of x is state states[i], column k
-// its value x_k (before the update).
+// y_k = C x_k + D e_input for the outputs some time request pairs with
+// this input; the other rows are NaN (not simulated). Only the states that
+// the input reaches and a requested output depends on are simulated (a
+// state the input does not reach stays exactly zero; one no requested
+// output depends on does not matter to them), widened where a gradient
+// needs more: row i of x is state states[i], column k its value x_k
+// (before the update).
 struct StepSimulation {
-  std::vector<int> states;  // reachable states, ascending
+  std::vector<int> states;  // simulated states, ascending
   Eigen::MatrixXd x;        // states.size() x (steps + 1)
   Eigen::MatrixXd y;        // union outputs x (steps + 1)
 };
@@ -178,6 +182,9 @@ class GoalContext {
   // --- Time domain ------------------------------------------------------
   // Registers time-domain signals and a horizon (samples after the step,
   // >= 1); returns a handle. The union grows on first use of new signals.
+  // A step on any of the inputs yields every one of the outputs; ask for
+  // only the pairs needed (one request per loop), since a step simulates
+  // only what its requested outputs depend on.
   int time_request(const std::vector<std::string>& inputs,
                    const std::vector<std::string>& outputs, int steps);
   // Union indices of a request's signals.
@@ -233,6 +240,15 @@ class GoalContext {
   void ensure_reach(int model, int input);
   void observe(ModelCache& cache, const StateSpace& sys, const std::vector<int>& rows);
   void select_adjoint_block(ModelCache& cache, const std::vector<int>& x_states);
+  // The simulated block of `input` (StepSimulation::states and the
+  // matrices on it), from the reach and the requested outputs.
+  void select_simulated(ModelCache& cache, const StateSpace& sys, int input);
+  // Widens the simulated block of `input` by the states that the gradient
+  // of output `rows` reads through dA and dC but A's pattern does not show
+  // (a parameter at exactly 0); observe() must have run for `rows`.
+  // Returns true when it widened it (the simulation must run again).
+  bool cover_gradient(ModelCache& cache, const ClosedLoopModel& loop, int input,
+                      const std::vector<int>& rows);
 
   const Architecture& architecture_;
   GoalContextOptions options_;
@@ -263,6 +279,8 @@ class GoalContext {
     std::vector<int> inputs, outputs;  // union indices
   };
   std::vector<TimeRequest> time_requests_;
+  // Per union input: the union outputs requested with it, ascending.
+  std::vector<std::vector<int>> input_rows_;
   std::vector<std::string> union_inputs_, union_outputs_;
   int union_steps_ = 0;
   bool union_changed_ = true;
