@@ -50,6 +50,13 @@ bool better(const PointScore& a, const PointScore& b, bool has_soft) {
   return rank_value(a.hard) < rank_value(b.hard);
 }
 
+bool prefer_final_point(const PointScore& final, const PointScore* best, bool has_soft,
+                        double soft_tolerance) {
+  if (best == nullptr || !better(*best, final, has_soft)) return true;
+  if (!final.feasible) return false;
+  return !has_soft || final.soft - best->soft <= soft_tolerance * std::abs(best->soft);
+}
+
 EpigraphProblem::EpigraphProblem(const ProblemLayout& layout, const VariableScaling& scaling,
                                  GoalEvaluator& evaluator, RunLimits limits)
     : layout_(layout), scaling_(scaling), evaluator_(evaluator), limits_(limits) {

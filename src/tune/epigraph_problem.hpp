@@ -58,6 +58,16 @@ struct PointScore {
 // soft (by hard without soft goals); two infeasible ones by hard.
 bool better(const PointScore& a, const PointScore& b, bool has_soft);
 
+// Whether a start's result is where its solver ended (`final`) rather than
+// the best point it evaluated (`best`, if any): the final point unless the
+// best is better, and even then when the final point meets the hard goals
+// with a soft value within soft_tolerance (relative) of the best's (the
+// best may be ahead only by sitting within the feasibility tolerance of a
+// bound that the solver keeps strictly). A solver stopped by the stall
+// test or a limit can end on a trial point well behind its best.
+bool prefer_final_point(const PointScore& final, const PointScore* best, bool has_soft,
+                        double soft_tolerance);
+
 // Why a run must stop.
 enum class StopReason {
   kNone,

@@ -207,16 +207,15 @@ void run_start(Run& run, int k) {
     outcome = solve(problem, options, z);
   }
 
-  // The start's result: where its solver ended when that meets the hard
-  // goals (the best point seen may be better only within the feasibility
-  // tolerance, a worse answer), else the better of that and the best point
-  // seen.
+  // The start's result (see prefer_final_point): a solver stopped by the
+  // stall test or a limit can end on a trial point well behind its best
+  // (an Ipopt start ended at soft 0.30 with 0.27 behind it).
   bool use_final = false;
   PointScore final_score;
   Eigen::VectorXd final_x;
   if (status == EpigraphProblem::Status::kOk && problem.final_point(z.data(), &final_score, &final_x)) {
-    use_final = final_score.feasible || !problem.has_best() ||
-                !better(problem.best_score(), final_score, run.layout.has_soft);
+    use_final = prefer_final_point(final_score, problem.has_best() ? &problem.best_score() : nullptr,
+                                   run.layout.has_soft, options.soft_tolerance);
   }
 
   summary.termination = outcome.termination;

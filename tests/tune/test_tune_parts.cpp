@@ -17,6 +17,8 @@ namespace aerotune {
 namespace {
 
 using tune_detail::EpigraphProblem;
+using tune_detail::PointScore;
+using tune_detail::prefer_final_point;
 using tune_detail::ProblemLayout;
 using tune_detail::RunLimits;
 using tune_detail::ScaleKind;
@@ -322,6 +324,39 @@ TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
   EXPECT_EQ(run(1e-3, 12), 24);
   // One late enough not to matter: k = 25 comes after the stop.
   EXPECT_EQ(run(1e-3, 25), 21);
+}
+
+// Which point a start reports: its solver's last, unless the best point it
+// evaluated is ahead by more than the soft tolerance or the last one fails
+// the hard goals.
+TEST(EpigraphProblem, StartResultIsTheFinalPointUnlessTheBestIsClearlyAhead) {
+  const auto score = [](double soft, double hard, bool feasible) {
+    PointScore s;
+    s.soft = soft;
+    s.hard = hard;
+    s.feasible = feasible;
+    return s;
+  };
+  const PointScore best = score(0.270, 1.0000005, true);  // within the feasibility tolerance
+  // A stalled Ipopt start that ended on a trial point: the best is the answer.
+  EXPECT_FALSE(prefer_final_point(score(0.300, 0.99, true), &best, true, 1e-3));
+  // Within the soft tolerance: the solver's own point, meeting every bound.
+  EXPECT_TRUE(prefer_final_point(score(0.27025, 0.999999, true), &best, true, 1e-3));
+  EXPECT_FALSE(prefer_final_point(score(0.27028, 0.999999, true), &best, true, 1e-3));
+  EXPECT_FALSE(prefer_final_point(score(0.27025, 0.999999, true), &best, true, 0.0));
+  // The final point as good or better, or nothing better seen.
+  EXPECT_TRUE(prefer_final_point(score(0.269, 0.99, true), &best, true, 0.0));
+  EXPECT_TRUE(prefer_final_point(score(0.270, 0.99, true), &best, true, 0.0));
+  EXPECT_TRUE(prefer_final_point(score(0.5, 2.0, false), nullptr, true, 1e-3));
+  // An infeasible end loses to a feasible best, however close its soft value.
+  EXPECT_FALSE(prefer_final_point(score(0.2, 1.1, false), &best, true, 1e-3));
+  // Two infeasible points: the lower hard value.
+  const PointScore infeasible_best = score(0.3, 1.2, false);
+  EXPECT_TRUE(prefer_final_point(score(0.3, 1.1, false), &infeasible_best, true, 1e-3));
+  EXPECT_FALSE(prefer_final_point(score(0.3, 1.3, false), &infeasible_best, true, 1e-3));
+  // Without soft goals a feasible end is kept (hard values then rank only
+  // infeasible points' distance from met).
+  EXPECT_TRUE(prefer_final_point(score(std::numeric_limits<double>::quiet_NaN(), 0.9, true), &best, false, 1e-3));
 }
 
 TEST(EpigraphProblem, WithoutSoftGoalsHardRowsUseT) {
