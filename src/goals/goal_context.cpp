@@ -835,9 +835,8 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
     c.blocks_hold = true;
     for (const auto& list : c.da_entries) {
       for (const auto& entry : list) {
-        if (c.component_of[entry.row] != c.component_of[entry.col] && a(entry.row, entry.col) == 0.0) {
-          c.blocks_hold = false;
-        }
+        const bool between = c.component_of[entry.row] != c.component_of[entry.col];
+        if (between && a(entry.row, entry.col) == 0.0) c.blocks_hold = false;
       }
     }
     c.block_check_version = version_;
@@ -859,7 +858,9 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
       }
       return true;
     }
-    if (c.block_hessenberg.size() < c.components.size()) c.block_hessenberg.resize(c.components.size());
+    if (c.block_hessenberg.size() < c.components.size()) {
+      c.block_hessenberg.resize(c.components.size());
+    }
     ModelCache::BlockHessenberg& bh = c.block_hessenberg[id];
     if (bh.version != version_) {
       bh.a.resize(k, k);

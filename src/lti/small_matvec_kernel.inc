@@ -28,9 +28,12 @@ void row_block(Eigen::Index n, const double* a, Eigen::Index lda, const double* 
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC unroll 8
 #endif
-    for (int p = 0; p < P; ++p) acc[p] = Ops::add(acc[p], Ops::mul(Ops::load(col + Ops::kWidth * p), xv));
+    for (int p = 0; p < P; ++p) {
+      acc[p] = Ops::add(acc[p], Ops::mul(Ops::load(col + Ops::kWidth * p), xv));
+    }
     if constexpr (masked) {
-      tail_vector = Ops::add(tail_vector, Ops::mul(Ops::template load_first<T>(col + Ops::kWidth * P), xv));
+      const typename Ops::Vector rest = Ops::template load_first<T>(col + Ops::kWidth * P);
+      tail_vector = Ops::add(tail_vector, Ops::mul(rest, xv));
     }
     for (int t = 0; t < single; ++t) tail[t] += col[Ops::kWidth * P + t] * xj;
   }
@@ -55,7 +58,8 @@ constexpr auto row_block_table(std::integer_sequence<int, P...>) {
 template <class Ops>
 void matvec(Eigen::Index m, Eigen::Index n, const double* a, Eigen::Index lda, const double* x,
             double* y) {
-  static constexpr auto table = row_block_table<Ops>(std::make_integer_sequence<int, kMaxVectors + 1>());
+  static constexpr auto table =
+      row_block_table<Ops>(std::make_integer_sequence<int, kMaxVectors + 1>());
   constexpr Eigen::Index block_rows = Ops::kWidth * kMaxVectors;
   Eigen::Index i = 0;
   for (; m - i > block_rows; i += block_rows) table[kMaxVectors][0](n, a + i, lda, x, y + i);

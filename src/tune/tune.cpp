@@ -214,8 +214,8 @@ void run_start(Run& run, int k) {
   PointScore final_score;
   Eigen::VectorXd final_x;
   if (status == EpigraphProblem::Status::kOk && problem.final_point(z.data(), &final_score, &final_x)) {
-    use_final = prefer_final_point(final_score, problem.has_best() ? &problem.best_score() : nullptr,
-                                   run.layout.has_soft, options.soft_tolerance);
+    const PointScore* best = problem.has_best() ? &problem.best_score() : nullptr;
+    use_final = prefer_final_point(final_score, best, run.layout.has_soft, options.soft_tolerance);
   }
 
   summary.termination = outcome.termination;

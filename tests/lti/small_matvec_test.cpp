@@ -46,7 +46,9 @@ const MatvecIsa kIsas[] = {MatvecIsa::kScalar, MatvecIsa::kSse2, MatvecIsa::kAvx
 TEST(SmallMatvec, EveryInstructionSetGivesThePlainLoopsBits) {
   const double guard = 12345.678;
   int checked = 0;
-  for (Eigen::Index m : {1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 25, 31, 32, 33, 34, 47, 65, 70}) {
+  const Eigen::Index row_counts[] = {1,  2,  3,  4,  5,  6,  7,  8,  9,  15, 16,
+                                     17, 18, 25, 31, 32, 33, 34, 47, 65, 70};
+  for (Eigen::Index m : row_counts) {
     for (Eigen::Index n : {0, 1, 2, 7, 25, 34}) {
       const Eigen::Index lda = m + 3;  // padding rows the kernel must not read into y
       const auto a = random_values(static_cast<std::size_t>(lda * std::max<Eigen::Index>(n, 1)),
@@ -58,10 +60,10 @@ TEST(SmallMatvec, EveryInstructionSetGivesThePlainLoopsBits) {
         if (!small_matvec_available(isa)) continue;
         std::vector<double> y(static_cast<std::size_t>(m + 2), guard);
         small_matvec(isa, m, n, a.data(), lda, x.data(), y.data());
-        for (Eigen::Index i = 0; i < m; ++i) {
-          ASSERT_TRUE(same_bits(y[static_cast<std::size_t>(i)], expected[static_cast<std::size_t>(i)]))
+        for (std::size_t i = 0; i < static_cast<std::size_t>(m); ++i) {
+          ASSERT_TRUE(same_bits(y[i], expected[i]))
               << "isa " << static_cast<int>(isa) << " m " << m << " n " << n << " row " << i << ": "
-              << y[static_cast<std::size_t>(i)] << " vs " << expected[static_cast<std::size_t>(i)];
+              << y[i] << " vs " << expected[i];
         }
         EXPECT_EQ(y[static_cast<std::size_t>(m)], guard);
         EXPECT_EQ(y[static_cast<std::size_t>(m + 1)], guard);
@@ -79,7 +81,9 @@ TEST(SmallMatvec, DefaultEntryPointAndEigenOverloadAgree) {
   const auto expected = plain_loop(m, n, a.data(), m, x.data());
   Eigen::VectorXd y(m);
   small_matvec(a, x.data(), y.data());
-  for (Eigen::Index i = 0; i < m; ++i) EXPECT_TRUE(same_bits(y(i), expected[static_cast<std::size_t>(i)])) << i;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    EXPECT_TRUE(same_bits(y(i), expected[static_cast<std::size_t>(i)])) << i;
+  }
   // Eigen's column-major product sums in the same order; the tuner's
   // results did not move when it replaced that product. To rounding here.
   Eigen::VectorXd eigen_y = a * Eigen::Map<const Eigen::VectorXd>(x.data(), n);

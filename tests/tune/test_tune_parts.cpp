@@ -356,7 +356,8 @@ TEST(EpigraphProblem, StartResultIsTheFinalPointUnlessTheBestIsClearlyAhead) {
   EXPECT_FALSE(prefer_final_point(score(0.3, 1.3, false), &infeasible_best, true, 1e-3));
   // Without soft goals a feasible end is kept (hard values then rank only
   // infeasible points' distance from met).
-  EXPECT_TRUE(prefer_final_point(score(std::numeric_limits<double>::quiet_NaN(), 0.9, true), &best, false, 1e-3));
+  const double no_soft = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(prefer_final_point(score(no_soft, 0.9, true), &best, false, 1e-3));
 }
 
 TEST(EpigraphProblem, WithoutSoftGoalsHardRowsUseT) {
