@@ -256,6 +256,22 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
 
 void EpigraphProblem::check_stall(bool feasible) {
   if (!layout_.has_soft || !(limits_.soft_tolerance > 0.0)) return;
+  // Excursions that do not come back: once a feasible point is known, every
+  // iteration, feasible or not, counts towards a longer window.
+  if (has_best_ && best_score_.feasible) {
+    const double best = best_score_.soft;
+    if (iterations_since_progress_ < 0 ||
+        progress_anchor_ - best > limits_.soft_tolerance * std::abs(best)) {
+      progress_anchor_ = best;
+      iterations_since_progress_ = 0;
+    } else if (++iterations_since_progress_ >= kExcursionWindows * limits_.soft_tolerance_window) {
+      request_stop(StopReason::kSoftTolerance,
+                   fmt::format("soft value {:.6g} improved by less than {:g} (relative) over the "
+                               "last {} iterations, feasible or not (soft_tolerance)",
+                               best, limits_.soft_tolerance, iterations_since_progress_));
+      return;
+    }
+  }
   // Only consecutive feasible iterations count: a solver working its way
   // back from an infeasible excursion is still making progress.
   if (!feasible) {

@@ -173,6 +173,12 @@ class EpigraphProblem {
   // Best soft value after each of the latest consecutive gradient
   // evaluations at feasible points.
   std::vector<double> best_soft_history_;
+  // The longer stall window (kExcursionWindows soft_tolerance_windows,
+  // every iteration counting): the best soft value when it last improved by
+  // soft_tolerance, and the iterations since (-1: no feasible point yet).
+  static constexpr int kExcursionWindows = 5;
+  double progress_anchor_ = 0.0;
+  int iterations_since_progress_ = -1;
 };
 
 }  // namespace aerotune::tune_detail

@@ -326,6 +326,49 @@ TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
   EXPECT_EQ(run(1e-3, 25), 21);
 }
 
+// Once a feasible point is known, an excursion into infeasible points that
+// does not come back ends the start after 5 windows of iterations without
+// progress, feasible or not; one that comes back with progress does not.
+TEST(EpigraphProblem, SoftToleranceEndsAnExcursionThatDoesNotComeBack) {
+  const auto run = [](int back_at) {
+    testing::AnalyticProblem p;
+    p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
+    p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
+    const std::vector<const Goal*> goals = p.goal_pointers();
+    const ProblemLayout layout(goals, 2, 1e-6, -kInf);
+    const VariableScaling scaling =
+        scaling_of({1.0, 0.5}, {-4.0, -4.0}, {4.0, 4.0}, ParameterScaling::kLinear);
+    auto evaluator = p.factory()();
+    RunLimits limits;
+    limits.soft_tolerance = 1e-3;
+    limits.soft_tolerance_window = 10;
+    EpigraphProblem problem(layout, scaling, *evaluator, limits);
+    for (int k = 0; k <= 200; ++k) {
+      // Feasible and improving for k < 3 (soft 2, 1.5, 1.25), then
+      // infeasible (x1 = 2 + k / 100, a new point each time) with a lower
+      // soft value, until k = back_at, from where feasible again and
+      // improving by 1 % per iteration.
+      const bool back = back_at >= 0 && k >= back_at;
+      const double soft = k < 3 ? 1.0 + std::ldexp(1.0, -k) : back ? 1.2 * std::pow(0.99, k) : 0.5;
+      const double x1 = (k < 3 || back) ? 0.5 : 2.0 + 0.01 * k;
+      double z[3] = {scaling.to_scaled(0, soft), scaling.to_scaled(1, x1), 0.0};
+      if (problem.evaluate(z, true) == EpigraphProblem::Status::kStop) {
+        EXPECT_EQ(problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
+        EXPECT_NE(problem.stop_message().find("feasible or not"), std::string::npos)
+            << problem.stop_message();
+        return k;
+      }
+    }
+    return -1;
+  };
+  // Best 1.25 from k = 2; k = 3 .. 52 are the 50 iterations without
+  // progress; the stop refuses k = 53.
+  EXPECT_EQ(run(-1), 53);
+  // Back at k = 40 with progress: no stop (the ordinary window never
+  // fills while every feasible iteration improves by 1 %).
+  EXPECT_EQ(run(40), -1);
+}
+
 // Which point a start reports: its solver's last, unless the best point it
 // evaluated is ahead by more than the soft tolerance or the last one fails
 // the hard goals.

@@ -117,8 +117,12 @@ struct TuneOptions {
   // soft value came down by less than soft_tolerance * soft over them:
   //   soft_best(k - window) - soft_best(k) <= soft_tolerance * soft_best(k).
   // Iterations at infeasible points restart the count: a solver on its way
-  // back from an excursion is still making progress. Termination
-  // kSoftTolerance. Local solvers spend most of their time polishing the
+  // back from an excursion is still making progress. But once a feasible
+  // point is known, the start also stops when the best soft value has not
+  // come down by soft_tolerance * soft over the last 5 * soft_tolerance_window
+  // iterations, feasible or not: a solver that left its best point for an
+  // infeasible region and does not come back (an Ipopt start spent 1300 of
+  // its 1551 evaluations so). Termination kSoftTolerance. Local solvers spend most of their time polishing the
   // last 0.1 % (the reference tune: ~60 evaluations to 0.2741, 390 more to
   // 0.2739). 0 disables the test (dimensionless, >= 0; window >= 1
   // iterations).
