@@ -290,28 +290,47 @@ TEST(EpigraphProblem, ConstraintsAndJacobianMatchFiniteDifferences) {
 // gradient evaluation k, so the drop over the last w = 10 iterations,
 // 2^-(k-10) - 2^-k, first falls to <= 1e-3 * soft at k = 20
 // (2^-10 (1 - 2^-10) = 9.756e-4 <= 1e-3 (1 + 2^-20); at k = 19 it is 1.95e-3).
+// soft = x0, hard = x1 (<= 1 met), both linear in [-4, 4], for the stall
+// tests: an epigraph problem with the given soft tolerance, window 10.
+struct StallProblem {
+  explicit StallProblem(double tolerance)
+      : goals(make_goals()),
+        layout(goals, 2, 1e-6, -kInf),
+        scaling(scaling_of({1.0, 0.5}, {-4.0, -4.0}, {4.0, 4.0}, ParameterScaling::kLinear)),
+        evaluator(p.factory()()),
+        problem(layout, scaling, *evaluator, limits_for(tolerance)) {}
+  std::vector<const Goal*> make_goals() {
+    p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
+    p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
+    return p.goal_pointers();
+  }
+  static RunLimits limits_for(double tolerance) {
+    RunLimits limits;
+    limits.soft_tolerance = tolerance;
+    limits.soft_tolerance_window = 10;
+    return limits;
+  }
+  // Evaluates (soft, hard) with gradient: false when the problem stops.
+  bool step(double soft, double hard) {
+    double z[3] = {scaling.to_scaled(0, soft), scaling.to_scaled(1, hard), 0.0};
+    return problem.evaluate(z, true) != EpigraphProblem::Status::kStop;
+  }
+  testing::AnalyticProblem p;
+  std::vector<const Goal*> goals;
+  ProblemLayout layout;
+  VariableScaling scaling;
+  std::unique_ptr<GoalEvaluator> evaluator;
+  EpigraphProblem problem;
+};
+
 // Only consecutive feasible iterations count: an infeasible point (x1 > 1)
 // restarts the window.
 TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
   const auto run = [](double tolerance, int infeasible_at) {
-    testing::AnalyticProblem p;
-    p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
-    p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
-    const std::vector<const Goal*> goals = p.goal_pointers();
-    const ProblemLayout layout(goals, 2, 1e-6, -kInf);
-    const VariableScaling scaling =
-        scaling_of({1.0, 0.5}, {-4.0, -4.0}, {4.0, 4.0}, ParameterScaling::kLinear);
-    auto evaluator = p.factory()();
-    RunLimits limits;
-    limits.soft_tolerance = tolerance;
-    limits.soft_tolerance_window = 10;
-    EpigraphProblem problem(layout, scaling, *evaluator, limits);
+    StallProblem stall(tolerance);
     for (int k = 0; k <= 40; ++k) {
-      const double x1 = k == infeasible_at ? 2.0 : 0.5;
-      double z[3] = {scaling.to_scaled(0, 1.0 + std::ldexp(1.0, -k)), scaling.to_scaled(1, x1),
-                     0.0};
-      if (problem.evaluate(z, true) == EpigraphProblem::Status::kStop) {
-        EXPECT_EQ(problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
+      if (!stall.step(1.0 + std::ldexp(1.0, -k), k == infeasible_at ? 2.0 : 0.5)) {
+        EXPECT_EQ(stall.problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
         return k;  // evaluation k was refused: the stop came after evaluation k - 1
       }
     }
@@ -331,18 +350,7 @@ TEST(EpigraphProblem, SoftToleranceStopsWhenTheBestSoftValueStalls) {
 // progress, feasible or not; one that comes back with progress does not.
 TEST(EpigraphProblem, SoftToleranceEndsAnExcursionThatDoesNotComeBack) {
   const auto run = [](int back_at) {
-    testing::AnalyticProblem p;
-    p.add("soft", false, {0}, {{testing::linear(1.0, 0.0, 0.0)}});
-    p.add("hard", true, {0}, {{testing::linear(0.0, 1.0, 0.0)}});
-    const std::vector<const Goal*> goals = p.goal_pointers();
-    const ProblemLayout layout(goals, 2, 1e-6, -kInf);
-    const VariableScaling scaling =
-        scaling_of({1.0, 0.5}, {-4.0, -4.0}, {4.0, 4.0}, ParameterScaling::kLinear);
-    auto evaluator = p.factory()();
-    RunLimits limits;
-    limits.soft_tolerance = 1e-3;
-    limits.soft_tolerance_window = 10;
-    EpigraphProblem problem(layout, scaling, *evaluator, limits);
+    StallProblem stall(1e-3);
     for (int k = 0; k <= 200; ++k) {
       // Feasible and improving for k < 3 (soft 2, 1.5, 1.25), then
       // infeasible (x1 = 2 + k / 100, a new point each time) with a lower
@@ -350,12 +358,10 @@ TEST(EpigraphProblem, SoftToleranceEndsAnExcursionThatDoesNotComeBack) {
       // improving by 1 % per iteration.
       const bool back = back_at >= 0 && k >= back_at;
       const double soft = k < 3 ? 1.0 + std::ldexp(1.0, -k) : back ? 1.2 * std::pow(0.99, k) : 0.5;
-      const double x1 = (k < 3 || back) ? 0.5 : 2.0 + 0.01 * k;
-      double z[3] = {scaling.to_scaled(0, soft), scaling.to_scaled(1, x1), 0.0};
-      if (problem.evaluate(z, true) == EpigraphProblem::Status::kStop) {
-        EXPECT_EQ(problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
-        EXPECT_NE(problem.stop_message().find("feasible or not"), std::string::npos)
-            << problem.stop_message();
+      if (!stall.step(soft, (k < 3 || back) ? 0.5 : 2.0 + 0.01 * k)) {
+        EXPECT_EQ(stall.problem.stop_reason(), tune_detail::StopReason::kSoftTolerance);
+        EXPECT_NE(stall.problem.stop_message().find("feasible or not"), std::string::npos)
+            << stall.problem.stop_message();
         return k;
       }
     }
