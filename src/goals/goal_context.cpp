@@ -595,15 +595,9 @@ void GoalContext::ensure_reach(int model, int input) {
   c.mark.assign(n, 0);
   for (int i = 0; i < n; ++i) c.mark[i] = sys.b()(i, input) != 0.0 ? 1 : 0;
   close_set(c.from, c.mark, c.stack, states);
-  const int nr = static_cast<int>(states.size());
-  r.a.resize(nr, nr);
-  r.b.resize(nr);
-  r.c.resize(sys.num_outputs(), nr);
-  for (int q = 0; q < nr; ++q) {
-    for (int p = 0; p < nr; ++p) r.a(p, q) = sys.a()(states[p], states[q]);
-    r.b(q) = sys.b()(states[q], input);
-    r.c.col(q) = sys.c().col(states[q]);
-  }
+  r.a = sys.a()(states, states);
+  r.b = sys.b()(states, input);
+  r.c = sys.c()(Eigen::all, states);
   r.extra.clear();
   r.version = version_;
   select_simulated(c, sys, input);
@@ -628,25 +622,13 @@ void GoalContext::select_simulated(ModelCache& c, const StateSpace& sys, int inp
   sim.clear();
   std::set_intersection(r.states.begin(), r.states.end(), c.candidates.begin(), c.candidates.end(),
                         std::back_inserter(sim));
-  const int ns = static_cast<int>(sim.size());
-  r.sim_a.resize(ns, ns);
-  r.sim_b.resize(ns);
-  for (int q = 0; q < ns; ++q) {
-    for (int p = 0; p < ns; ++p) r.sim_a(p, q) = sys.a()(sim[p], sim[q]);
-    r.sim_b(q) = sys.b()(sim[q], input);
-  }
+  r.sim_a = sys.a()(sim, sim);
+  r.sim_b = sys.b()(sim, input);
   r.sim_rows.clear();
   for (int row : input_rows_[input]) {
-    bool moved = false;
-    for (int q = 0; q < ns && !moved; ++q) moved = sys.c()(row, sim[q]) != 0.0;
-    if (moved) r.sim_rows.push_back(row);
+    if ((sys.c()(row, sim).array() != 0.0).any()) r.sim_rows.push_back(row);
   }
-  r.sim_c.resize(static_cast<Eigen::Index>(r.sim_rows.size()), ns);
-  for (std::size_t i = 0; i < r.sim_rows.size(); ++i) {
-    for (int q = 0; q < ns; ++q) {
-      r.sim_c(static_cast<Eigen::Index>(i), q) = sys.c()(r.sim_rows[i], sim[q]);
-    }
-  }
+  r.sim_c = sys.c()(r.sim_rows, sim);
   c.step_version[input] = -1;
 }
 
@@ -729,10 +711,7 @@ void GoalContext::observe(ModelCache& c, const StateSpace& sys, const std::vecto
   const int no = static_cast<int>(c.observed.size());
   c.observed_pos.assign(n, -1);
   for (int p = 0; p < no; ++p) c.observed_pos[c.observed[p]] = p;
-  c.at_observed.resize(no, no);
-  for (int q = 0; q < no; ++q) {
-    for (int p = 0; p < no; ++p) c.at_observed(p, q) = sys.a()(c.observed[q], c.observed[p]);
-  }
+  c.at_observed = sys.a()(c.observed, c.observed).transpose();
 }
 
 void GoalContext::select_adjoint_block(ModelCache& c, const std::vector<int>& x_states) {
@@ -799,10 +778,7 @@ const ClosedLoopEigen& GoalContext::eigen(int model) {
           c.eigen.values(next++) = a(i, i);
           continue;
         }
-        c.block.resize(k, k);
-        for (int q = 0; q < k; ++q) {
-          for (int p = 0; p < k; ++p) c.block(p, q) = a(c.component[p], c.component[q]);
-        }
+        c.block = a(c.component, c.component);
         c.eigen_solver.compute(c.block, false);
         if (c.eigen_solver.info() != Eigen::Success) {
           throw NumericalError(fmt::format("closed-loop eigenvalues of model '{}' did not converge",
@@ -863,10 +839,7 @@ bool GoalContext::eigenvalue_derivative(int model, int index, Eigen::VectorXcd& 
     }
     ModelCache::BlockHessenberg& bh = c.block_hessenberg[id];
     if (bh.version != version_) {
-      bh.a.resize(k, k);
-      for (int col = 0; col < k; ++col) {
-        for (int row = 0; row < k; ++row) bh.a(row, col) = a((*states)[row], (*states)[col]);
-      }
+      bh.a = a(*states, *states);
       bh.decomposition.compute(bh.a);
       bh.h = bh.decomposition.matrixH();
       bh.q = bh.decomposition.matrixQ();
