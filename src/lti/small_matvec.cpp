@@ -18,8 +18,6 @@ struct Ops {
   using Vector = double;
   static constexpr int kWidth = 1;
   static constexpr bool kMaskedTail = false;
-  template <int T> static Vector load_first(const double*) { return 0.0; }
-  template <int T> static void store_first(double*, Vector) {}
   static Vector zero() { return 0.0; }
   static Vector broadcast(double v) { return v; }
   static Vector load(const double* p) { return *p; }
@@ -36,8 +34,6 @@ struct Ops {
   using Vector = __m128d;
   static constexpr int kWidth = 2;
   static constexpr bool kMaskedTail = false;  // one row left over: a double
-  template <int T> static Vector load_first(const double*) { return _mm_setzero_pd(); }
-  template <int T> static void store_first(double*, Vector) {}
   static Vector zero() { return _mm_setzero_pd(); }
   static Vector broadcast(double v) { return _mm_set1_pd(v); }
   static Vector load(const double* p) { return _mm_loadu_pd(p); }

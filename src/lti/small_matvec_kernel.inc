@@ -1,5 +1,6 @@
 // The register-blocked kernel, parameterised by the vector operations
-// (Ops: Vector, kWidth, zero, broadcast, load, store, add, mul). Included
+// (Ops: Vector, kWidth, kMaskedTail, zero, broadcast, load, store, add, mul,
+// and load_first<T> / store_first<T> where kMaskedTail). Included
 // once per instruction set by small_matvec.cpp, inside that set's
 // namespace, so each copy is compiled for its own target.
 // No include guard: meant to be included more than once.
