@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,7 +28,7 @@ inline Complex frequency_point(double w_rad_s, double ts) {
 
 }  // namespace
 
-FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& sys)
+FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& sys, Method method)
     : d_(sys.d()), ts_(sys.sample_time()) {
   const int n = sys.num_states();
   const int m = sys.num_inputs();
@@ -44,13 +47,126 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& sys)
   }
   work_m_.setZero(n, n);
   work_x_.setZero(n, m);
+  if (method == Method::kAuto && n > 0) build_modal_form(sys);
+}
+
+void FrequencyResponseEvaluator::build_modal_form(const StateSpace& sys) {
+  const Eigen::Index n = sys.num_states();
+  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(sys.a(), true);
+  if (eigen.info() != Eigen::Success) return;
+  // A V = V M with M real block diagonal: [u v; -v u] for a pair u +- j v.
+  Eigen::MatrixXd v = eigen.pseudoEigenvectors();
+  const Eigen::MatrixXd blocks = eigen.pseudoEigenvalueMatrix();
+  // Unit columns for the condition number; a pair's two columns (the real
+  // and imaginary parts of one eigenvector) by one factor, keeping its block.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index width = (j + 1 < n && blocks(j, j + 1) != 0.0) ? 2 : 1;
+    const double norm = v.middleCols(j, width).norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) return;
+    v.middleCols(j, width) /= norm;
+    j += width - 1;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(v);
+  const Eigen::VectorXd sigma = svd.singularValues();
+  if (!(sigma(n - 1) > 0.0) || !(sigma(0) <= kMaxModalCondition * sigma(n - 1))) return;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(v);
+  const Eigen::MatrixXd vinv_b = lu.solve(sys.b());  // rows: each mode's input direction
+  const Eigen::MatrixXd c_v = sys.c() * v;           // columns: its output direction
+  const Eigen::Index p = sys.num_outputs(), m = sys.num_inputs();
+  residues_.resize(p * m, n);
+  const auto residue = [&](Eigen::Index col, const Eigen::MatrixXd& r) {
+    residues_.col(col) = r.reshaped();
+    return r.cwiseAbs().maxCoeff();
+  };
+  std::vector<Mode> modes;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Mode mode;
+    mode.re = blocks(i, i);
+    mode.first = static_cast<int>(i);
+    if (i + 1 < n && blocks(i, i + 1) != 0.0) {
+      // ((s - u) N1 + N2) / ((s - u)^2 + v^2), N1 = c1 b1' + c2 b2', N2 = v (c1 b2' - c2 b1').
+      mode.pair = true;
+      mode.im = blocks(i, i + 1);
+      const auto c1 = c_v.col(i), c2 = c_v.col(i + 1);
+      const auto b1 = vinv_b.row(i), b2 = vinv_b.row(i + 1);
+      mode.size1 = residue(i, c1 * b1 + c2 * b2);
+      mode.size2 = residue(i + 1, mode.im * (c1 * b2 - c2 * b1));
+      ++i;
+    } else {
+      mode.size1 = residue(i, c_v.col(i) * vinv_b.row(i));
+    }
+    if (!std::isfinite(mode.re) || !std::isfinite(mode.im) || !std::isfinite(mode.size1) ||
+        !std::isfinite(mode.size2)) {
+      residues_.resize(0, 0);
+      return;
+    }
+    modes.push_back(mode);
+  }
+  modes_ = std::move(modes);
+  modal_ = true;
+}
+
+bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
+  const Eigen::Index pm = d_.size();
+  // std::complex is an array of two doubles: out as re, im pairs, column-major like d_.
+  double* o = reinterpret_cast<double*>(out.data());
+  const double* d = d_.data();
+  for (Eigen::Index e = 0; e < pm; ++e) {
+    o[2 * e] = d[e];
+    o[2 * e + 1] = 0.0;
+  }
+  const auto unbounded = [&out] {
+    out.setConstant(Complex(std::numeric_limits<double>::infinity(), 0.0));
+    return true;
+  };
+  double terms = 0.0;  // sum of the terms' sizes, for the cancellation guard
+  for (const Mode& mode : modes_) {
+    const double* n1 = residues_.data() + static_cast<Eigen::Index>(mode.first) * pm;
+    const double wr = s.real() - mode.re, wi = s.imag();
+    if (!mode.pair) {
+      if (wr == 0.0 && wi == 0.0) return unbounded();  // s is the pole
+      const Complex q = complex_reciprocal(Complex(wr, wi));
+      terms += mode.size1 * abs1(q);
+      for (Eigen::Index e = 0; e < pm; ++e) {
+        o[2 * e] += n1[e] * q.real();
+        o[2 * e + 1] += n1[e] * q.imag();
+      }
+      continue;
+    }
+    // (s - u)^2 + v^2 as (w - jv)(w + jv): near the pole wi - v is formed
+    // first, so the small difference is exact rather than cancelled.
+    const double v = mode.im;
+    const Complex det(wr * wr - (wi - v) * (wi + v), 2.0 * wr * wi);
+    if (det == 0.0) return unbounded();
+    const Complex beta = complex_reciprocal(det);
+    const Complex alpha = complex_mul(Complex(wr, wi), beta);
+    terms += mode.size1 * abs1(alpha) + mode.size2 * abs1(beta);
+    const double* n2 = n1 + pm;
+    for (Eigen::Index e = 0; e < pm; ++e) {
+      o[2 * e] += n1[e] * alpha.real() + n2[e] * beta.real();
+      o[2 * e + 1] += n1[e] * alpha.imag() + n2[e] * beta.imag();
+    }
+  }
+  double largest = 0.0;
+  for (Eigen::Index e = 0; e < pm; ++e) {
+    largest = std::max(largest, std::abs(o[2 * e]) + std::abs(o[2 * e + 1]));
+  }
+  // NaN fails the test: the Hessenberg path then decides.
+  return terms <= kMaxModalCancellation * largest;
 }
 
 void FrequencyResponseEvaluator::at_point(Complex s, Eigen::MatrixXcd& out) const {
-  const Eigen::Index n = h_.rows();
   const Eigen::Index m = qt_b_.cols();
   const Eigen::Index p = c_q_.rows();
   if (out.rows() != p || out.cols() != m) out.resize(p, m);
+  if (modal_ && at_point_modal(s, out)) return;
+  at_point_hessenberg(s, out);
+}
+
+void FrequencyResponseEvaluator::at_point_hessenberg(Complex s, Eigen::MatrixXcd& out) const {
+  const Eigen::Index n = h_.rows();
+  const Eigen::Index m = qt_b_.cols();
+  const Eigen::Index p = c_q_.rows();
   // Plain loops over raw storage: at plant sizes (n ~ 10-30) Eigen's
   // expression setup for each short row costs more than its arithmetic.
   // work_m_ holds (sI - H) TRANSPOSED: row i of sI - H is column i here

@@ -75,14 +75,19 @@ TEST(FrequencyResponse, HertzAndRadiansAgree) {
   EXPECT_LT(relative_error(by_rad[0], evaluator.at_rad_s(2.0)), 1e-15);
 }
 
-// Worst relative difference between the Hessenberg and the dense path.
+using Method = FrequencyResponseEvaluator::Method;
+
+// Worst relative difference between the evaluator's path and the dense one,
+// over both of the evaluator's methods (modal where accurate, Hessenberg).
 double worst_hessenberg_vs_dense(const StateSpace& sys, const std::vector<double>& w) {
-  const FrequencyResponseEvaluator evaluator(sys);
-  Eigen::MatrixXcd out;
   double worst = 0.0;
-  for (double wi : w) {
-    evaluator.at_rad_s(wi, out);
-    worst = std::max(worst, relative_error(out, frequency_response_dense(sys, wi)));
+  for (Method method : {Method::kAuto, Method::kHessenberg}) {
+    const FrequencyResponseEvaluator evaluator(sys, method);
+    Eigen::MatrixXcd out;
+    for (double wi : w) {
+      evaluator.at_rad_s(wi, out);
+      worst = std::max(worst, relative_error(out, frequency_response_dense(sys, wi)));
+    }
   }
   return worst;
 }
@@ -142,16 +147,21 @@ TEST(FrequencyResponse, HessenbergIsAsAccurateAsDenseOnVeryStiffSystems) {
   // conditioning; the Hessenberg one must not lose more than the dense one.
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const StateSpace sys = random_stable_system(12, 2, 3, seed, 1e-3, 1e4);
-    const FrequencyResponseEvaluator evaluator(sys);
+    const FrequencyResponseEvaluator hessenberg_path(sys, Method::kHessenberg);
+    const FrequencyResponseEvaluator automatic(sys);
     double hessenberg = 0.0;
+    double modal = 0.0;
     double dense = 0.0;
     for (double w : logspace(1e-5, 1e6, 56)) {
       const Eigen::MatrixXcd truth = extended_precision_response(sys, w);
-      hessenberg = std::max(hessenberg, relative_error(evaluator.at_rad_s(w), truth));
+      hessenberg = std::max(hessenberg, relative_error(hessenberg_path.at_rad_s(w), truth));
+      modal = std::max(modal, relative_error(automatic.at_rad_s(w), truth));
       dense = std::max(dense, relative_error(frequency_response_dense(sys, w), truth));
     }
     EXPECT_LT(hessenberg, 1e-9) << "seed " << seed;
     EXPECT_LT(hessenberg, 10.0 * dense + 1e-14) << "seed " << seed << " dense " << dense;
+    EXPECT_LT(modal, 1e-9) << "seed " << seed;
+    EXPECT_LT(modal, 10.0 * dense + 1e-14) << "seed " << seed << " dense " << dense;
   }
 }
 
@@ -178,13 +188,17 @@ TEST(FrequencyResponse, PivotingHandlesZeroAndTinyDiagonals) {
   a(0, n - 1) = 1.0;
   const StateSpace sys(a, Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(n, n),
                        Eigen::MatrixXd::Zero(n, n));
-  const FrequencyResponseEvaluator evaluator(sys);
+  const FrequencyResponseEvaluator evaluator(sys, Method::kHessenberg);
   // G(0) = (-A)^-1 = -A^T (A is a permutation).
   EXPECT_LT(relative_error(evaluator.at_rad_s(0.0), (-a.transpose()).cast<Complex>().eval()), 1e-15);
   for (double w : {1e-9, 1e-5, 0.5}) {
     EXPECT_LT(relative_error(evaluator.at_rad_s(w), frequency_response_dense(sys, w)), 1e-13)
         << "w = " << w;
   }
+  // The modal form of the same (normal) A: to rounding.
+  const FrequencyResponseEvaluator modal(sys);
+  EXPECT_TRUE(modal.uses_modal_form());
+  EXPECT_LT(relative_error(modal.at_rad_s(0.0), (-a.transpose()).cast<Complex>().eval()), 1e-14);
 }
 
 TEST(FrequencyResponse, DensePathIsNotTrivial) {
@@ -224,6 +238,64 @@ TEST(FrequencyResponse, AtPointAcceptsArbitraryComplexPoints) {
         sys.d().cast<Complex>();
     EXPECT_LT(relative_error(out, expected), 1e-12);
   }
+}
+
+TEST(FrequencyResponse, ModalFormOnlyForAWellConditionedEigenbasis) {
+  // The R-50-sized random system has a well-conditioned eigenbasis.
+  const StateSpace sys = discretize(random_stable_system(14, 4, 7, 50, 0.05, 25.0), 0.01);
+  EXPECT_TRUE(FrequencyResponseEvaluator(sys).uses_modal_form());
+  EXPECT_FALSE(FrequencyResponseEvaluator(sys, Method::kHessenberg).uses_modal_form());
+  // A Jordan block is defective: its eigenvectors are parallel, so the modal
+  // form is refused and the response is still the exact one,
+  // 1/(s+1) + 1/(s+1)^2 for C = [1 1], B = [0; 1].
+  Eigen::MatrixXd a(2, 2), b(2, 1), c(1, 2);
+  a << -1.0, 1.0, 0.0, -1.0;
+  b << 0.0, 1.0;
+  c << 1.0, 1.0;
+  const StateSpace jordan(a, b, c, Eigen::MatrixXd::Zero(1, 1));
+  const FrequencyResponseEvaluator evaluator(jordan);
+  EXPECT_FALSE(evaluator.uses_modal_form());
+  for (double w : {0.0, 0.3, 1.0, 40.0}) {
+    const Complex s(0.0, w);
+    const Complex expected = 1.0 / (s + 1.0) + 1.0 / ((s + 1.0) * (s + 1.0));
+    EXPECT_LT(std::abs(evaluator.at_rad_s(w)(0, 0) - expected), 1e-15 * std::abs(expected));
+  }
+}
+
+TEST(FrequencyResponse, ModalTermsThatCancelFallBackToTheHessenbergSolve) {
+  // Poles -1 and -1 - delta with nearly parallel eigenvectors (cond(V) ~
+  // 2 / delta, accepted): the two modal terms are ~1/delta times G and
+  // cancel, so a modal sum would lose ~|s + 1| / delta * eps relative
+  // (1e-10 at 100 rad/s). G = 1 / ((s + 1)(s + 1 + delta)) exactly.
+  const double delta = 1e-4;
+  Eigen::MatrixXd a(2, 2), b(2, 1), c(1, 2);
+  a << -1.0, 1.0, 0.0, -1.0 - delta;
+  b << 0.0, 1.0;
+  c << 1.0, 0.0;
+  const StateSpace sys(a, b, c, Eigen::MatrixXd::Zero(1, 1));
+  const FrequencyResponseEvaluator evaluator(sys);
+  ASSERT_TRUE(evaluator.uses_modal_form());
+  for (double w : {0.0, 1.0, 10.0, 100.0, 1000.0}) {
+    const Complex s(0.0, w);
+    const Complex expected = 1.0 / ((s + 1.0) * (s + 1.0 + delta));
+    EXPECT_LT(std::abs(evaluator.at_rad_s(w)(0, 0) - expected), 1e-14 * std::abs(expected))
+        << "w = " << w;
+  }
+}
+
+TEST(FrequencyResponse, ModalFormMatchesTheHessenbergSolveOnTheR50Plant) {
+  // Lightly damped discrete poles near z = 1 (the R-50's phugoid-like pairs
+  // sit within 1e-3 of the unit circle): both paths agree to rounding.
+  const StateSpace sys = discretize(random_stable_system(14, 4, 7, 51, 0.01, 30.0), 0.01);
+  const FrequencyResponseEvaluator modal(sys);
+  const FrequencyResponseEvaluator hessenberg(sys, Method::kHessenberg);
+  ASSERT_TRUE(modal.uses_modal_form());
+  double worst = 0.0;
+  for (double w : logspace(1e-3, 0.999 * kPi / 0.01, 400)) {
+    worst = std::max(worst, relative_error(modal.at_rad_s(w), hessenberg.at_rad_s(w)));
+  }
+  EXPECT_LT(worst, 1e-11);
+  EXPECT_GT(worst, 0.0);  // two different computations
 }
 
 TEST(Logspace, EndPointsAndConstantRatio) {
