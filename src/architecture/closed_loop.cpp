@@ -23,6 +23,10 @@ struct Node {
   int state_offset;
 };
 
+// Rows over the sources, stored row by row: the sweep's operations are row
+// updates (row += k row), contiguous and vectorised in this layout.
+using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 // Plant ports map through channel lists; build per-port signal lists.
 struct PlantPorts {
   std::vector<int> in, out;
@@ -75,8 +79,8 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   for (const auto& name : outputs) measured.push_back(signal_index(name));
 
   // Signal rows and next-state rows.
-  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(ns, width);
-  Eigen::MatrixXd next = Eigen::MatrixXd::Zero(n, width);
+  Rows rows = Rows::Zero(ns, width);
+  Rows next = Rows::Zero(n, width);
   for (int s = 0; s < ns; ++s) {
     if (is_exogenous(s) && injection[s] >= 0) rows(s, injection[s]) = 1.0;
   }
@@ -91,7 +95,7 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   // lists the rows it wrote in `written`, so the next pass clears only those.
   std::vector<char> hot(ns, 0);
   std::vector<int> written_rows, written_states;
-  const auto sweep = [&](Eigen::MatrixXd& r, Eigen::MatrixXd& x_next, const Eigen::MatrixXd* base,
+  const auto sweep = [&](Rows& r, Rows& x_next, const Rows* base,
                          int param_block, const RealizationDerivative* der) {
     const bool value_pass = (base == nullptr);
     if (!value_pass) {
@@ -128,7 +132,7 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
       if (value_pass || own) {
         const Eigen::MatrixXd& c = own ? der->dc : real.c();
         const Eigen::MatrixXd& dd = own ? der->dd : real.d();
-        const Eigen::MatrixXd& src = own ? *base : r;
+        const Rows& src = own ? *base : r;
         r.row(s).segment(node.state_offset, real.num_states()) += c.row(j);
         for (int i = 0; i < real.num_inputs(); ++i) {
           if (ins[i] >= 0 && dd(j, i) != 0.0) r.row(s) += dd(j, i) * src.row(ins[i]);
@@ -161,7 +165,7 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
         if (value_pass || own) {
           const Eigen::MatrixXd& a = own ? der->da : real.a();
           const Eigen::MatrixXd& bm = own ? der->db : real.b();
-          const Eigen::MatrixXd& src = own ? *base : r;
+          const Rows& src = own ? *base : r;
           row.segment(node.state_offset, nx) += a.row(t);
           for (int i = 0; i < real.num_inputs(); ++i) {
             if (ins[i] >= 0 && bm(t, i) != 0.0) row += bm(t, i) * src.row(ins[i]);
@@ -178,7 +182,7 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
 
   sweep(rows, next, nullptr, -1, nullptr);
 
-  const auto assemble = [&](const Eigen::MatrixXd& r, const Eigen::MatrixXd& x_next,
+  const auto assemble = [&](const Rows& r, const Rows& x_next,
                             RealizationDerivative& out) {
     out.da = x_next.leftCols(n);
     out.db = x_next.rightCols(ni);
@@ -195,7 +199,7 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   if (derivatives != nullptr) {
     // Reuses the caller's matrices when it passes the same structure again.
     derivatives->derivatives.resize(derivatives->parameters.size());
-    Eigen::MatrixXd drows = Eigen::MatrixXd::Zero(ns, width), dnext = Eigen::MatrixXd::Zero(n, width);
+    Rows drows = Rows::Zero(ns, width), dnext = Rows::Zero(n, width);
     for (std::size_t q = 0; q < derivatives->parameters.size(); ++q) {
       const ParameterRef& ref = parameter_ref(derivatives->parameters[q]);
       sweep(drows, dnext, &rows, ref.block,
