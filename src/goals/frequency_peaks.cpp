@@ -42,9 +42,17 @@ bool end_cell_may_peak(const std::vector<double>& ws, const std::vector<double>&
   return (vertex - x0) * (vertex - x1) < 0.0;
 }
 
-Eigen::VectorXcd& scratch_grid() {
-  thread_local Eigen::VectorXcd v;  // reused across calls: no allocation once sized
-  return v;
+// Per-thread scratch reused across calls: no allocation once sized.
+struct PeakScratch {
+  Eigen::VectorXcd grid_h;
+  std::vector<std::vector<double>> sub_w, sub_v;  // per bound segment
+  std::vector<Candidate> candidates;
+  std::vector<double> window_w, window_v;
+};
+
+PeakScratch& scratch() {
+  thread_local PeakScratch s;
+  return s;
 }
 
 }  // namespace
@@ -86,13 +94,24 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   };
   const std::vector<double>* grid_bound =
       measure.profile ? &context.inverse_bound_on_grid(*measure.profile) : nullptr;
-  Eigen::VectorXcd& grid_h = scratch_grid();
+  PeakScratch& scratch_space = scratch();
+  Eigen::VectorXcd& grid_h = scratch_space.grid_h;
   context.grid_values(measure.channel, model, grid_h);
 
   // Each bound segment's sub-grid: the grid points inside it and its
   // breakpoints where they fall inside the grid's range.
-  std::vector<std::vector<double>> sub_w(num_segments), sub_v(num_segments);
-  std::vector<Candidate> candidates;
+  auto& sub_w = scratch_space.sub_w;
+  auto& sub_v = scratch_space.sub_v;
+  if (static_cast<int>(sub_w.size()) < num_segments) {
+    sub_w.resize(num_segments);
+    sub_v.resize(num_segments);
+  }
+  for (int s = 0; s < num_segments; ++s) {
+    sub_w[s].clear();
+    sub_v[s].clear();
+  }
+  std::vector<Candidate>& candidates = scratch_space.candidates;
+  candidates.clear();
   for (int s = 0; s < num_segments; ++s) {
     double lo = 0.0, hi = std::numeric_limits<double>::infinity();
     if (measure.profile) {
@@ -143,7 +162,8 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   candidates.resize(refine);
 
   // Refine each candidate on its window of the sub-grid.
-  std::vector<double> window_w, window_v;
+  std::vector<double>& window_w = scratch_space.window_w;
+  std::vector<double>& window_v = scratch_space.window_v;
   const double threshold =
       (candidates.empty() || opt.refine_all_peaks) ? 0.0 : opt.refine_fraction * candidates[0].value;
   for (Candidate& c : candidates) {
