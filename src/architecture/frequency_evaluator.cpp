@@ -372,6 +372,8 @@ const Eigen::MatrixXcd* ClosedLoopFrequencyResponse::Impl::cached_response(int b
 void ClosedLoopFrequencyResponse::Impl::block_responses(cd z, int k) {
   const auto& blocks = arch->diagram().blocks;
   for (int b : active_blocks) {
+    gp[b] = blocks[b].block->constant_response();
+    if (gp[b] != nullptr) continue;
     gp[b] = k >= 0 ? cached_response(b, z, k) : nullptr;
     if (gp[b] != nullptr) continue;
     blocks[b].block->frequency_response(z, g[b]);

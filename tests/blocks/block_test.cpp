@@ -124,6 +124,27 @@ TEST(Block, FeedthroughIsStructural) {
   EXPECT_TRUE(sat.has_feedthrough(0, 1));
 }
 
+TEST(Block, ConstantResponseIsTheStaticBlocksDAndFollowsItsParameters) {
+  GainBlock gain("g", kTs);
+  gain.set_parameter(0, 2.5);
+  const Eigen::MatrixXcd* constant = gain.constant_response();
+  ASSERT_NE(constant, nullptr);
+  Eigen::MatrixXcd g;
+  for (const std::complex<double> z : {std::complex<double>(1.0, 0.0), std::polar(1.0, 0.3)}) {
+    gain.frequency_response(z, g);
+    ASSERT_EQ(g.rows(), constant->rows());
+    ASSERT_EQ(g.cols(), constant->cols());
+    EXPECT_EQ((g - *constant).norm(), 0.0);
+  }
+  EXPECT_EQ((*constant)(0, 0), std::complex<double>(2.5, 0.0));
+  // A new value: the same matrix, now holding it.
+  gain.set_parameter(0, -4.0);
+  EXPECT_EQ(gain.constant_response(), constant);
+  EXPECT_EQ((*constant)(0, 0), std::complex<double>(-4.0, 0.0));
+  // A block with states has none.
+  EXPECT_EQ(IntegratorBlock("i", kTs).constant_response(), nullptr);
+}
+
 TEST(Block, CloneIsIndependent) {
   GainBlock gain("g", kTs);
   gain.set_parameter(0, 2.0);

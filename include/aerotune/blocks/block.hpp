@@ -95,6 +95,13 @@ class Block {
   void frequency_response(std::complex<double> z, Eigen::MatrixXcd& out) const;
   // Derivative of the frequency response with respect to parameter `p`.
   void frequency_response_derivative(std::complex<double> z, int p, Eigen::MatrixXcd& out) const;
+  // A block without states (a sum, a gain, a linearised saturation)
+  // responds with D at every frequency: that matrix, valid for the block's
+  // lifetime and current after every parameter change, or null for a block
+  // with states. Same values as frequency_response().
+  const Eigen::MatrixXcd* constant_response() const {
+    return realization_.num_states() == 0 ? &d_c_ : nullptr;
+  }
 
  protected:
   // Throws InputError when the sample time is not > 0 or parameter names repeat.
