@@ -128,7 +128,7 @@ struct GoalContext::ModelCache {
   std::vector<Reach> reach;
   Eigen::MatrixXd y_moved;  // step(): C x on the moved rows
   std::vector<int> candidates, sim_pos;  // simulated-block scratch
-  std::vector<char> in_reach;
+  std::vector<char> in_reach, in_x;
   // Adjoint scratch: the co-reachable states of the current request, the
   // transposed block of A on them, positions of states in the compact
   // vectors (-1: outside), and dA's sub-block selections.
@@ -711,6 +711,39 @@ void GoalContext::observe(ModelCache& c, const StateSpace& sys, const std::vecto
   const int no = static_cast<int>(c.observed.size());
   c.observed_pos.assign(n, -1);
   for (int p = 0; p < no; ++p) c.observed_pos[c.observed[p]] = p;
+}
+
+// The adjoint lambda = A^T lambda' + C^T g is needed only where the gradient
+// reads it: on the rows of dA's entries from a state of `x_states` (where x
+// moves) and on the rows of dB's entries for the input. Lambda on a state
+// depends on lambda on that state's successors alone, so those rows and
+// the states they reach form a closed system, and the adjoint on its
+// co-reachable states is exact there. A yaw or heave step's gradient then
+// runs on 8 states instead of the 30 that reach its outputs.
+void GoalContext::restrict_adjoint(ModelCache& c, const ClosedLoopModel& loop, int input,
+                                   const std::vector<int>& x_states) {
+  const StateSpace& sys = loop.system;
+  const int n = sys.num_states();
+  c.in_x.assign(n, 0);
+  for (int s : x_states) c.in_x[s] = 1;
+  c.mark.assign(n, 0);
+  for (int j = 0; j < num_tunables(); ++j) {
+    for (const auto& e : c.da_entries[j]) {
+      if (c.in_x[e.col]) c.mark[e.row] = 1;
+    }
+    const auto db = loop.derivatives.derivatives[j].db.col(input);
+    for (int i = 0; i < n; ++i) {
+      if (db(i) != 0.0) c.mark[i] = 1;
+    }
+  }
+  close_set(c.from, c.mark, c.stack, c.candidates);
+  std::size_t kept = 0;
+  for (int s : c.observed) {
+    if (c.mark[s]) c.observed[kept++] = s;
+  }
+  c.observed.resize(kept);
+  c.observed_pos.assign(n, -1);
+  for (std::size_t p = 0; p < kept; ++p) c.observed_pos[c.observed[p]] = static_cast<int>(p);
   c.at_observed = sys.a()(c.observed, c.observed).transpose();
 }
 
@@ -926,6 +959,7 @@ void GoalContext::step_functional_gradient(int model, int input,
   for (const auto& t : terms) c.rows.push_back(t.row);
   observe(c, sys, c.rows);
   if (cover_gradient(c, loop, input, c.rows)) step(model, input);
+  restrict_adjoint(c, loop, input, sim.states);
   select_adjoint_block(c, sim.states);
   const int no = static_cast<int>(c.observed.size());
   // lambda_k = A^T lambda_{k+1} + C^T g_k, k = steps..0, lambda_{steps+1} = 0,
@@ -1015,6 +1049,7 @@ void GoalContext::step_sample_gradients(int model, int input, int row,
   // mu_i = (A^T)^i c^T on the states that reach the output (observe()
   // above): the adjoint of one output sample, shared by every sample of
   // that output (y_k depends on x_j through mu_{k-1-j}).
+  restrict_adjoint(c, loop, input, sim.states);
   select_adjoint_block(c, sim.states);
   const int no = static_cast<int>(c.observed.size());
   lambda_.resize(no, kmax);
@@ -1087,6 +1122,7 @@ bool GoalContext::step_final_value(int model, int input, int row, double& value,
     // mu = (I - A)^-T c^T, zero outside the states that reach the output.
     c.rows.assign(1, row);
     observe(c, sys, c.rows);
+    restrict_adjoint(c, loop, input, states);
     select_adjoint_block(c, states);
     const int no = static_cast<int>(c.observed.size());
     Eigen::VectorXd& mu = c.mu;

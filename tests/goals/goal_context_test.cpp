@@ -245,6 +245,63 @@ TEST(GoalContext, TimeDomainGradientsMatchFiniteDifferences) {
 // A's pattern the command filter moves no output; the gain's dA still has
 // that edge, and its gradient needs the filter's states. The simulation
 // widens to them (without, the gains' gradients come out 0).
+// Time-domain gradients of step(0, 0) against central differences, for the
+// functional with `terms` and for the samples of output row 0.
+void expect_time_domain_gradients_match(Architecture& arch, GoalContext& c,
+                                        const std::vector<OutputWeights>& terms,
+                                        const std::vector<int>& samples) {
+  const int np = static_cast<int>(c.tunables().size());
+  c.prepare();
+  Eigen::VectorXd g_functional(np);
+  c.step_functional_gradient(0, 0, terms, g_functional);
+  Eigen::MatrixXd g_samples;
+  c.step_sample_gradients(0, 0, 0, samples, g_samples);
+  Eigen::VectorXd fd_functional(np);
+  const int ns = static_cast<int>(samples.size());
+  Eigen::MatrixXd fd_samples(np, ns);
+  for (int j = 0; j < np; ++j) {
+    const int p = c.tunables()[j];
+    const double x0 = arch.parameter(p).value, h = 1e-6 * std::max(1.0, std::abs(x0));
+    double f[2];
+    Eigen::MatrixXd y(2, ns);
+    for (int side = 0; side < 2; ++side) {
+      arch.set_parameter(p, side == 0 ? x0 + h : x0 - h);
+      c.prepare();
+      const StepSimulation& s = c.step(0, 0);
+      f[side] = s.y.row(terms[0].row).dot(terms[0].weights.transpose());
+      for (int k = 0; k < ns; ++k) y(side, k) = s.y(0, samples[k]);
+    }
+    arch.set_parameter(p, x0);
+    fd_functional(j) = (f[0] - f[1]) / (2 * h);
+    for (int k = 0; k < ns; ++k) fd_samples(j, k) = (y(0, k) - y(1, k)) / (2 * h);
+  }
+  c.prepare();
+  EXPECT_GT(fd_functional.cwiseAbs().maxCoeff(), 1e-2);
+  expect_close(g_functional.cast<cd>(), fd_functional.cast<cd>(), "functional");
+  for (int k = 0; k < ns; ++k) {
+    expect_close(g_samples.col(k).cast<cd>(), fd_samples.col(k).cast<cd>(),
+                 "sample " + std::to_string(samples[k]));
+  }
+}
+
+// A tuned gain on the command before the filter enters B alone (no dA
+// entry): the adjoint must still cover the filter's states, which no loop
+// state reaches.
+TEST(GoalContext, TimeDomainGradientsOfAGainThatEntersBOnly) {
+  testing::SmallLoopOptions o;
+  o.pre_gain = true;
+  Architecture arch = testing::small_loop(o);
+  GoalContext c(arch);
+  c.time_request({"cmd"}, {"y"}, 80);
+  const std::vector<int>& tunables = c.tunables();
+  ASSERT_NE(std::find(tunables.begin(), tunables.end(), arch.parameter_index("pre.k")),
+            tunables.end());
+  std::vector<OutputWeights> terms(1);
+  terms[0].row = 0;
+  terms[0].weights = Eigen::VectorXd::LinSpaced(81, 1.0, 0.2);
+  expect_time_domain_gradients_match(arch, c, terms, {5, 40, 80});
+}
+
 TEST(GoalContext, TimeDomainGradientsAtAGainOfExactlyZero) {
   testing::SmallLoopOptions o;
   o.k = 0.0;
@@ -253,41 +310,13 @@ TEST(GoalContext, TimeDomainGradientsAtAGainOfExactlyZero) {
   Architecture arch = testing::small_loop(o);
   GoalContext c(arch);
   c.time_request({"cmd"}, {"y"}, 80);
-  const int np = static_cast<int>(c.tunables().size());
   std::vector<OutputWeights> terms(1);
   terms[0].row = 0;
   terms[0].weights = Eigen::VectorXd::LinSpaced(81, 1.0, 0.2);
-  const std::vector<int> samples = {5, 40, 80};
   c.prepare();
   EXPECT_EQ(c.step(0, 0).y.row(0).cwiseAbs().maxCoeff(), 0.0);  // nothing reaches y
-  Eigen::VectorXd g_functional(np);
-  c.step_functional_gradient(0, 0, terms, g_functional);
-  Eigen::MatrixXd g_samples;
-  c.step_sample_gradients(0, 0, 0, samples, g_samples);
-  Eigen::VectorXd fd_functional(np);
-  Eigen::MatrixXd fd_samples(np, 3);
-  for (int j = 0; j < np; ++j) {
-    const int p = c.tunables()[j];
-    const double x0 = arch.parameter(p).value, h = 1e-6 * std::max(1.0, std::abs(x0));
-    double f[2], y[2][3];
-    for (int side = 0; side < 2; ++side) {
-      arch.set_parameter(p, side == 0 ? x0 + h : x0 - h);
-      c.prepare();
-      const StepSimulation& s = c.step(0, 0);
-      f[side] = s.y.row(0).dot(terms[0].weights.transpose());
-      for (int k = 0; k < 3; ++k) y[side][k] = s.y(0, samples[k]);
-    }
-    arch.set_parameter(p, x0);
-    fd_functional(j) = (f[0] - f[1]) / (2 * h);
-    for (int k = 0; k < 3; ++k) fd_samples(j, k) = (y[0][k] - y[1][k]) / (2 * h);
-  }
-  c.prepare();
-  EXPECT_GT(fd_functional.cwiseAbs().maxCoeff(), 1e-2);  // the cut gains do move y
-  expect_close(g_functional.cast<cd>(), fd_functional.cast<cd>(), "functional");
-  for (int k = 0; k < 3; ++k) {
-    expect_close(g_samples.col(k).cast<cd>(), fd_samples.col(k).cast<cd>(),
-                 "sample " + std::to_string(samples[k]));
-  }
+  // ... yet the cut gains do move it (the helper checks the differences are not all zero).
+  expect_time_domain_gradients_match(arch, c, terms, {5, 40, 80});
 }
 
 // Eigenvalue derivatives of the slowest parameter-dependent poles and of

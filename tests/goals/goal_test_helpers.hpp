@@ -61,6 +61,8 @@ struct SmallLoopOptions {
   double ff_a = 0.5, ff_b = 0.3, ff_c = 0.2;
   bool ff_on_ref = false;  // feed forward the filtered command instead of its rate
   double g = 1.0;          // yy = g * ref, the "exact" loop's controlled variable
+  bool pre_gain = false;   // a tuned gain "pre" (k = pre_k) between cmd and the filter
+  double pre_k = 1.5;
 };
 
 // cmd --cf--> ref, rate;  e = ref - y;  u_fb = k e (or PI);  u_ff = ff(rate or ref);
@@ -73,7 +75,8 @@ inline Architecture small_loop(const SmallLoopOptions& o = {}) {
   d.plant_inputs = {"u"};
   d.plant_outputs = {"y"};
   d.analysis_points = {"u"};
-  d.blocks.push_back(make_instance("command_filter", "cf", {"cmd"}, {"ref", "rate"},
+  if (o.pre_gain) d.blocks.push_back(make_instance("gain", "pre", {"cmd"}, {"cmd_g"}, {param("k", o.pre_k)}));
+  d.blocks.push_back(make_instance("command_filter", "cf", {o.pre_gain ? "cmd_g" : "cmd"}, {"ref", "rate"},
                                    {param("wn", o.wn_hz, false), param("zeta", o.zeta, false)}));
   d.blocks.push_back(make_instance("sum", "err", {"ref", "y"}, {"e"}, {}, {1, -1}));
   if (o.pi) {

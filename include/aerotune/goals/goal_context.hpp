@@ -233,12 +233,15 @@ class GoalContext {
   void index_derivatives(ModelCache& cache);
   // Time-domain sparsity (see the file comment): A's nonzero pattern, the
   // reachable block of one input, the co-reachable states of some output
-  // rows (into cache.observed, with A's transposed block on them), and the
-  // part of dA's sub-block an adjoint over cache.observed and a simulation
-  // over `x_states` can touch.
+  // rows (into cache.observed), those of them a gradient over a simulation
+  // on `x_states` reads (cache.observed shrunk, with A's transposed block on
+  // them), and the part of dA's sub-block an adjoint over cache.observed and
+  // a simulation over `x_states` can touch.
   void ensure_pattern(ModelCache& cache, const StateSpace& sys);
   void ensure_reach(int model, int input);
   void observe(ModelCache& cache, const StateSpace& sys, const std::vector<int>& rows);
+  void restrict_adjoint(ModelCache& cache, const ClosedLoopModel& loop, int input,
+                        const std::vector<int>& x_states);
   void select_adjoint_block(ModelCache& cache, const std::vector<int>& x_states);
   // The simulated block of `input` (StepSimulation::states and the
   // matrices on it), from the reach and the requested outputs.
