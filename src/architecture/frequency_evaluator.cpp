@@ -83,11 +83,18 @@ void lu_solve(const cd* a, Eigen::Index size, const int* perm, const cd* inverse
 
 class SmallLu {
  public:
-  void compute(const Eigen::MatrixXcd& m) {
-    const Eigen::Index n = m.rows();
-    lu_ = m;
-    perm_.resize(static_cast<std::size_t>(n));
-    inverse_diagonal_.resize(n);
+  // The n x n matrix to factor, written in place by the caller (column-major).
+  cd* matrix(Eigen::Index n) {
+    if (lu_.rows() != n) {
+      lu_.resize(n, n);
+      perm_.resize(static_cast<std::size_t>(n));
+      inverse_diagonal_.resize(n);
+    }
+    return lu_.data();
+  }
+  // Factors matrix() in place.
+  void factor() {
+    const Eigen::Index n = lu_.rows();
     cd* a = lu_.data();
     switch (n) {
       case 1: lu_factor<1>(a, n, perm_.data(), inverse_diagonal_.data()); break;
@@ -205,7 +212,7 @@ struct ClosedLoopFrequencyResponse::Impl {
   // first use), or null when b is not cached (a tuned block).
   const Eigen::MatrixXcd* cached_response(int b, cd z, int k);
   Eigen::MatrixXcd dg;
-  Eigen::MatrixXcd u_rows, m_mat, dx, dy, tmp;
+  Eigen::MatrixXcd u_rows, dx, dy, tmp;
   // Whether the requested outputs see the plant at all (some measured row
   // has a y column): if not, every output is R_mv and no closure is needed.
   bool outputs_see_plant = false;
@@ -447,7 +454,7 @@ void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p,
                                                const int* x_cols, int num_x_cols) {
   const auto& u_sig = arch->plant_input_signals();
   const cd* pp = p.data();  // pp[t + j ny] = P(t, j)
-  cd* mm = m_mat.data();
+  cd* mm = lu[m].matrix(nu);  // factored in place
   cd* ur = u_rows.data();
   for (int i = 0; i < nu; ++i) {
     const int s = u_sig[i];
@@ -463,7 +470,7 @@ void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p,
     // Only the columns of U_v that are solved for.
     for (int q = 0; q < num_x_cols; ++q) ur[i + x_cols[q] * nu] = r[x_cols[q]];
   }
-  lu[m].compute(m_mat);
+  lu[m].factor();
   lu[m].solve_columns(u_rows, x_cols, num_x_cols, x_mat[m]);
 }
 
@@ -716,7 +723,6 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   im.w_rows.resize(static_cast<Eigen::Index>(im.measured.size()), im.nu);
   im.w_stamp.assign(im.measured.size(), 0);
   im.u_rows.resize(im.nu, im.nv);
-  im.m_mat.resize(im.nu, im.nu);
   im.tmp.resize(im.nu, im.nv);
   im.dx.resize(im.nu, im.nv);
   im.dy.setZero(im.ny, im.nv);
