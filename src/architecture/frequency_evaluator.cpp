@@ -81,6 +81,36 @@ void lu_solve(const cd* a, Eigen::Index size, const int* perm, const cd* inverse
   }
 }
 
+// Row i of M = I - U_y P (column-major, leading dimension nu): the row's
+// y columns [y0, y1) of r against the rows of P (pp[t + j ny] = P(t, j)).
+// Each entry sums over the columns in the pattern's order, the y columns
+// outer so that one coefficient meets the whole row of P (unrolled when the
+// size is a compile-time constant, N > 0).
+template <int N>
+void closure_row(const cd* r, const int* y0, const int* y1, const cd* pp, int nv, int ny, int i,
+                 cd* mm, int size = N) {
+  const int nu = N > 0 ? N : size;
+  constexpr int kCapacity = N > 0 ? N : 16;
+  if (N == 0 && nu > kCapacity) {
+    // Wide closures (more than 16 plant inputs): entry by entry.
+    for (int j = 0; j < nu; ++j) {
+      const cd* pj = pp + static_cast<std::ptrdiff_t>(j) * ny;
+      cd sum = i == j ? cd(1.0) : cd(0.0);
+      for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], pj[*c - nv]);
+      mm[i + j * nu] = sum;
+    }
+    return;
+  }
+  cd sum[kCapacity];
+  for (int j = 0; j < nu; ++j) sum[j] = i == j ? cd(1.0) : cd(0.0);
+  for (const int* c = y0; c != y1; ++c) {
+    const cd rc = r[*c];
+    const cd* pt = pp + (*c - nv);
+    for (int j = 0; j < nu; ++j) sum[j] -= complex_mul(rc, pt[static_cast<std::ptrdiff_t>(j) * ny]);
+  }
+  for (int j = 0; j < nu; ++j) mm[i + j * nu] = sum[j];
+}
+
 class SmallLu {
  public:
   // The n x n matrix to factor, written in place by the caller (column-major).
@@ -459,13 +489,10 @@ void ClosedLoopFrequencyResponse::Impl::factor(int m, const Eigen::MatrixXcd& p,
   for (int i = 0; i < nu; ++i) {
     const int s = u_sig[i];
     const cd* r = row(s);
-    const int* y0 = ycols_of(s);
-    const int* y1 = cols_end(s);
-    for (int j = 0; j < nu; ++j) {
-      const cd* pj = pp + static_cast<std::ptrdiff_t>(j) * ny;  // pj[t] = P(t, j)
-      cd sum = i == j ? cd(1.0) : cd(0.0);
-      for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], pj[*c - nv]);
-      mm[i + j * nu] = sum;
+    if (nu == 4) {
+      closure_row<4>(r, ycols_of(s), cols_end(s), pp, nv, ny, i, mm);
+    } else {
+      closure_row<0>(r, ycols_of(s), cols_end(s), pp, nv, ny, i, mm, nu);
     }
     // Only the columns of U_v that are solved for.
     for (int q = 0; q < num_x_cols; ++q) ur[i + x_cols[q] * nu] = r[x_cols[q]];
