@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <iterator>
 #include <limits>
 
@@ -504,6 +506,20 @@ void close_set(const std::vector<std::vector<int>>& edges, std::vector<char>& ma
 
 }  // namespace
 
+namespace {
+// Whether x[0..n) are all +-0 (NaN is not): the bits without the sign, OR-ed,
+// a loop the compiler vectorises, unlike the compare-and-branch scan.
+bool all_zero(const double* x, int n) {
+  std::uint64_t bits = 0;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t b;
+    std::memcpy(&b, x + i, sizeof b);
+    bits |= b & 0x7fffffffffffffffULL;
+  }
+  return bits == 0;
+}
+}  // namespace
+
 void GoalContext::index_derivatives(ModelCache& c) {
   const ClosedLoopDerivatives& d = c.loop.derivatives;
   const int n = c.loop.system.num_states();
@@ -514,8 +530,10 @@ void GoalContext::index_derivatives(ModelCache& c) {
     auto& list = c.da_entries[p];
     list.clear();
     for (int j = 0; j < n; ++j) {
+      const double* col = da + static_cast<std::size_t>(j) * n;
+      if (all_zero(col, n)) continue;  // most columns: dA has ~10 entries of n^2
       for (int i = 0; i < n; ++i) {
-        const double v = da[static_cast<std::size_t>(j) * n + i];
+        const double v = col[i];
         if (v == 0.0) continue;
         list.push_back({i, j, 0, 0, v});
         row_pos[i] = col_pos[j] = 0;
