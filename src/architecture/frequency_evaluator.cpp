@@ -8,6 +8,7 @@
 #include "aerotune/error.hpp"
 #include "aerotune/lti/complex_arithmetic.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "lti/vector_clones.hpp"
 
 namespace aerotune {
 
@@ -418,7 +419,7 @@ void ClosedLoopFrequencyResponse::Impl::block_responses(cd z, int k) {
   }
 }
 
-void ClosedLoopFrequencyResponse::Impl::controller_pass(cd z, int k) {
+AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::controller_pass(cd z, int k) {
   block_responses(z, k);
   for (const Step& st : steps) {
     const Eigen::MatrixXcd& gb = *gp[st.block];

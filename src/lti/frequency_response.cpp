@@ -12,6 +12,7 @@
 
 #include "aerotune/error.hpp"
 #include "aerotune/lti/complex_arithmetic.hpp"
+#include "lti/vector_clones.hpp"
 
 namespace aerotune {
 
@@ -106,7 +107,7 @@ void FrequencyResponseEvaluator::build_modal_form(const StateSpace& sys) {
   modal_ = true;
 }
 
-bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
+AEROTUNE_VECTOR_CLONES bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
   const Eigen::Index pm = d_.size();
   // std::complex is an array of two doubles: out as re, im pairs, column-major like d_.
   double* o = reinterpret_cast<double*>(out.data());
