@@ -206,6 +206,7 @@ GoalContext::GoalContext(const Architecture& architecture, const GoalContextOpti
     model_architectures_.emplace_back(architecture.diagram(), std::move(plant),
                                       std::vector<std::string>{architecture.model_name(m)});
   }
+  channel_plant_sources_.assign(architecture.num_models(), nullptr);
   sync_model_architectures();
 }
 
@@ -323,18 +324,25 @@ const std::vector<double>& GoalContext::inverse_bound_on_grid(const BoundProfile
   return grid_bounds_.back().inverse;
 }
 
-namespace {
 // The single-channel evaluator of one model, built on first use. Its grid
-// is one point: it only serves off-grid frequencies.
-ClosedLoopFrequencyResponse& channel_evaluator(std::unique_ptr<ClosedLoopFrequencyResponse>& e,
-                                               const Architecture& arch, const std::string& in,
-                                               const std::string& out, double w0) {
-  if (!e) e = std::make_unique<ClosedLoopFrequencyResponse>(arch, std::vector<std::string>{in},
-                                                            std::vector<std::string>{out},
-                                                            std::vector<double>{w0});
+// is one point: it only serves off-grid frequencies. The model's first one
+// reduces the plant (modal or Hessenberg form); the others take its
+// reduction over.
+ClosedLoopFrequencyResponse& GoalContext::channel_evaluator(int channel, int model) {
+  Channel& c = *channels_.at(channel);
+  std::unique_ptr<ClosedLoopFrequencyResponse>& e = c.models.at(model).evaluator;
+  if (e) return *e;
+  const ClosedLoopFrequencyResponse*& source = channel_plant_sources_.at(model);
+  std::vector<std::string> in{c.input_name}, out{c.output_name};
+  if (source != nullptr) {
+    e = std::make_unique<ClosedLoopFrequencyResponse>(*source, std::move(in), std::move(out));
+  } else {
+    e = std::make_unique<ClosedLoopFrequencyResponse>(
+        model_architectures_[model], std::move(in), std::move(out), std::vector<double>{grid_.front()});
+    source = e.get();
+  }
   return *e;
 }
-}  // namespace
 
 std::complex<double> GoalContext::value_at(int channel, int model, double w) {
   Channel& c = *channels_.at(channel);
@@ -346,8 +354,7 @@ std::complex<double> GoalContext::value_at(int channel, int model, double w) {
   if (it != grid_.end() && *it == w) {
     return grid_value(channel, model, static_cast<int>(it - grid_.begin()));
   }
-  auto& e = channel_evaluator(pm.evaluator, model_architectures_[model], c.input_name,
-                              c.output_name, grid_.front());
+  auto& e = channel_evaluator(channel, model);
   e.evaluate_at(w, pm.out);
   ++stats_.point_evaluations;
   auto& slot = pm.memo[pm.memo_next];
@@ -369,8 +376,7 @@ void GoalContext::derivatives_at(int channel, int model, double w, std::complex<
       return;
     }
   }
-  auto& e = channel_evaluator(pm.evaluator, model_architectures_[model], c.input_name,
-                              c.output_name, grid_.front());
+  auto& e = channel_evaluator(channel, model);
   e.evaluate_with_derivatives_at(w, tunables_, pm.out, pm.dout);
   ++stats_.derivative_evaluations;
   auto& slot = pm.derivative_memo[pm.derivative_memo_next];

@@ -272,6 +272,10 @@ class GoalContext {
   std::vector<std::pair<int, int>> grid_entries_;
   std::vector<Eigen::MatrixXcd> grid_values_;  // [k](channel, model)
   std::vector<Architecture> model_architectures_;
+  // Per model: its first single-channel evaluator, whose plant reduction
+  // the model's later ones share (owned by its channel).
+  std::vector<const ClosedLoopFrequencyResponse*> channel_plant_sources_;
+  ClosedLoopFrequencyResponse& channel_evaluator(int channel, int model);
   struct GridBound {
     std::vector<BoundPoint> points;
     std::vector<double> inverse;
