@@ -1,5 +1,6 @@
 // 1000-frequency responses of the R-50-sized plant (14 states, 4 inputs, 7
-// outputs): the Hessenberg evaluator against a dense LU per frequency,
+// outputs): the evaluator's modal path (its default for this plant) and its
+// Hessenberg path against a dense LU per frequency,
 // continuous and discrete (ZOH at Ts = 0.01 s). Grid: log-spaced from 0.01 Hz
 // to just under Nyquist (0.999 * 50 Hz), as the tuner uses.
 #include <benchmark/benchmark.h>
@@ -79,8 +80,10 @@ const std::vector<double>& grid_rad_s() {
   return grid;
 }
 
-void hessenberg_sweep(benchmark::State& state, const StateSpace& sys) {
-  const FrequencyResponseEvaluator evaluator(sys);
+using Method = FrequencyResponseEvaluator::Method;
+
+void evaluator_sweep(benchmark::State& state, const StateSpace& sys, Method method) {
+  const FrequencyResponseEvaluator evaluator(sys, method);
   Eigen::MatrixXcd out(sys.num_outputs(), sys.num_inputs());
   const auto& w = grid_rad_s();
   for (auto _ : state) {
@@ -95,11 +98,11 @@ void hessenberg_sweep(benchmark::State& state, const StateSpace& sys) {
 }
 
 // Setup included: the tuner rebuilds the closed loop for every parameter set.
-void hessenberg_sweep_with_setup(benchmark::State& state, const StateSpace& sys) {
+void evaluator_sweep_with_setup(benchmark::State& state, const StateSpace& sys, Method method) {
   Eigen::MatrixXcd out(sys.num_outputs(), sys.num_inputs());
   const auto& w = grid_rad_s();
   for (auto _ : state) {
-    const FrequencyResponseEvaluator evaluator(sys);
+    const FrequencyResponseEvaluator evaluator(sys, method);
     for (double wi : w) {
       evaluator.at_rad_s(wi, out);
       benchmark::DoNotOptimize(out.data());
@@ -123,16 +126,30 @@ void dense_sweep(benchmark::State& state, const StateSpace& sys) {
   state.SetLabel(plant().label);
 }
 
-void BM_Hessenberg_Discrete(benchmark::State& state) { hessenberg_sweep(state, plant().discrete); }
+void BM_Modal_Discrete(benchmark::State& state) {
+  evaluator_sweep(state, plant().discrete, Method::kAuto);
+}
+void BM_Modal_Continuous(benchmark::State& state) {
+  evaluator_sweep(state, plant().continuous, Method::kAuto);
+}
+void BM_ModalWithSetup_Discrete(benchmark::State& state) {
+  evaluator_sweep_with_setup(state, plant().discrete, Method::kAuto);
+}
+void BM_Hessenberg_Discrete(benchmark::State& state) {
+  evaluator_sweep(state, plant().discrete, Method::kHessenberg);
+}
 void BM_Hessenberg_Continuous(benchmark::State& state) {
-  hessenberg_sweep(state, plant().continuous);
+  evaluator_sweep(state, plant().continuous, Method::kHessenberg);
 }
 void BM_HessenbergWithSetup_Discrete(benchmark::State& state) {
-  hessenberg_sweep_with_setup(state, plant().discrete);
+  evaluator_sweep_with_setup(state, plant().discrete, Method::kHessenberg);
 }
 void BM_Dense_Discrete(benchmark::State& state) { dense_sweep(state, plant().discrete); }
 void BM_Dense_Continuous(benchmark::State& state) { dense_sweep(state, plant().continuous); }
 
+BENCHMARK(BM_Modal_Discrete)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_Modal_Continuous)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ModalWithSetup_Discrete)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_Hessenberg_Discrete)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_Hessenberg_Continuous)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_HessenbergWithSetup_Discrete)->Unit(benchmark::kNanosecond);
