@@ -337,8 +337,9 @@ ClosedLoopFrequencyResponse& GoalContext::channel_evaluator(int channel, int mod
   if (source != nullptr) {
     e = std::make_unique<ClosedLoopFrequencyResponse>(*source, std::move(in), std::move(out));
   } else {
-    e = std::make_unique<ClosedLoopFrequencyResponse>(
-        model_architectures_[model], std::move(in), std::move(out), std::vector<double>{grid_.front()});
+    e = std::make_unique<ClosedLoopFrequencyResponse>(model_architectures_[model], std::move(in),
+                                                      std::move(out),
+                                                      std::vector<double>{grid_.front()});
     source = e.get();
   }
   return *e;

@@ -107,7 +107,8 @@ void FrequencyResponseEvaluator::build_modal_form(const StateSpace& sys) {
   modal_ = true;
 }
 
-AEROTUNE_VECTOR_CLONES bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
+AEROTUNE_VECTOR_CLONES
+bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
   const Eigen::Index pm = d_.size();
   // std::complex is an array of two doubles: out as re, im pairs, column-major like d_.
   double* o = reinterpret_cast<double*>(out.data());

@@ -75,8 +75,11 @@ inline Architecture small_loop(const SmallLoopOptions& o = {}) {
   d.plant_inputs = {"u"};
   d.plant_outputs = {"y"};
   d.analysis_points = {"u"};
-  if (o.pre_gain) d.blocks.push_back(make_instance("gain", "pre", {"cmd"}, {"cmd_g"}, {param("k", o.pre_k)}));
-  d.blocks.push_back(make_instance("command_filter", "cf", {o.pre_gain ? "cmd_g" : "cmd"}, {"ref", "rate"},
+  if (o.pre_gain) {
+    d.blocks.push_back(make_instance("gain", "pre", {"cmd"}, {"cmd_g"}, {param("k", o.pre_k)}));
+  }
+  d.blocks.push_back(make_instance("command_filter", "cf", {o.pre_gain ? "cmd_g" : "cmd"},
+                                   {"ref", "rate"},
                                    {param("wn", o.wn_hz, false), param("zeta", o.zeta, false)}));
   d.blocks.push_back(make_instance("sum", "err", {"ref", "y"}, {"e"}, {}, {1, -1}));
   if (o.pi) {
