@@ -8,6 +8,7 @@
 #include "aerotune/error.hpp"
 #include "aerotune/lti/complex_arithmetic.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "architecture/closure_lu.hpp"
 #include "lti/vector_clones.hpp"
 
 namespace aerotune {
@@ -19,68 +20,8 @@ using RowMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 
 namespace {
 
-
-// LU with partial pivoting of a small square matrix (the closure is
-// plant-inputs sized): Eigen's blocked LU and triangular solves cost several
-// times the arithmetic at this size, and so does its element access in these
-// short loops: plain loops over the column-major storage, with the size a
-// compile-time constant up to 4 (a helicopter's four actuators) so that the
-// loops unroll. Allocation-free once sized.
-template <int N>  // N > 0: the size; N == 0: the size is `size`
-void lu_factor(cd* a, Eigen::Index size, int* perm, cd* inverse_diagonal) {
-  const Eigen::Index n = N > 0 ? N : size;  // a[i + j n] = LU(i, j)
-  for (Eigen::Index k = 0; k < n; ++k) {
-    cd* col_k = a + k * n;
-    Eigen::Index pivot = k;
-    double best = std::norm(col_k[k]);
-    for (Eigen::Index i = k + 1; i < n; ++i) {
-      const double v = std::norm(col_k[i]);
-      if (v > best) {
-        best = v;
-        pivot = i;
-      }
-    }
-    perm[k] = static_cast<int>(pivot);
-    if (pivot != k) {
-      for (Eigen::Index j = 0; j < n; ++j) std::swap(a[k + j * n], a[pivot + j * n]);
-    }
-    const cd d = col_k[k];
-    // Singular: a non-finite reciprocal, so the solve gives inf/NaN, as a
-    // singular loop should.
-    const cd inv = complex_reciprocal(d);
-    inverse_diagonal[k] = inv;
-    if (d == 0.0) continue;
-    for (Eigen::Index i = k + 1; i < n; ++i) {
-      const cd l = complex_mul(col_k[i], inv);
-      col_k[i] = l;
-      if (l != 0.0) {
-        for (Eigen::Index j = k + 1; j < n; ++j) a[i + j * n] -= complex_mul(l, a[k + j * n]);
-      }
-    }
-  }
-}
-
-// One column: row interchanges, then forward and back substitution.
-template <int N>
-void lu_solve(const cd* a, Eigen::Index size, const int* perm, const cd* inverse_diagonal,
-              const cd* b, cd* x) {
-  const Eigen::Index n = N > 0 ? N : size;
-  for (Eigen::Index i = 0; i < n; ++i) x[i] = b[i];
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Index p = perm[k];
-    if (p != k) std::swap(x[k], x[p]);
-  }
-  for (Eigen::Index i = 1; i < n; ++i) {
-    cd sum = x[i];
-    for (Eigen::Index j = 0; j < i; ++j) sum -= complex_mul(a[i + j * n], x[j]);
-    x[i] = sum;
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    cd sum = x[i];
-    for (Eigen::Index j = i + 1; j < n; ++j) sum -= complex_mul(a[i + j * n], x[j]);
-    x[i] = complex_mul(sum, inverse_diagonal[i]);
-  }
-}
+using closure_lu::lu_factor;
+using closure_lu::lu_solve;
 
 // Row i of M = I - U_y P (column-major, leading dimension nu): the row's
 // y columns [y0, y1) of r against the rows of P (pp[t + j ny] = P(t, j)).
@@ -141,6 +82,11 @@ class SmallLu {
                      Eigen::MatrixXcd& x) const {
     const Eigen::Index n = lu_.rows();
     if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
+    if (n == 4) {  // two columns per AVX register where the processor has it
+      closure_lu::solve4_columns(lu_.data(), perm_.data(), inverse_diagonal_.data(), rhs.data(),
+                                 rhs.outerStride(), cols, ncols, x.data(), x.outerStride());
+      return;
+    }
     for (int q = 0; q < ncols; ++q) solve_column(rhs.col(cols[q]).data(), x.col(cols[q]).data());
   }
   // x = M^-1 rhs for every column.
