@@ -2,10 +2,7 @@
 
 #include <stdexcept>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define AEROTUNE_X86_KERNELS 1
-#include <immintrin.h>
-#endif
+#include "lti/instruction_sets.hpp"
 
 namespace aerotune::closure_lu {
 namespace {
@@ -19,11 +16,7 @@ void solve4_scalar(const cd* a, const int* perm, const cd* inverse_diagonal, con
 
 #ifdef AEROTUNE_X86_KERNELS
 // Compiled for AVX, called only after the processor has been checked.
-#pragma GCC push_options
-#pragma GCC target("avx")
-#ifdef __clang__
-#pragma clang attribute push(__attribute__((target("avx"))), apply_to = function)
-#endif
+AEROTUNE_AVX_BEGIN
 // c * v for a complex c and the two complex values of v: per value
 // (cr vr - ci vi, cr vi + ci vr), complex_mul's products and sums (the
 // order of a product's factors and of a sum's two terms does not change a
@@ -71,24 +64,12 @@ void solve4_avx(const cd* a, const int* perm, const cd* inverse_diagonal, const 
   }
   if (q < ncols) solve4_scalar(a, perm, inverse_diagonal, b, ldb, cols + q, 1, x, ldx);
 }
-#ifdef __clang__
-#pragma clang attribute pop
+AEROTUNE_AVX_END
 #endif
-#pragma GCC pop_options
-#endif
-
-bool has_avx() {
-#ifdef AEROTUNE_X86_KERNELS
-  static const bool avx = __builtin_cpu_supports("avx");
-  return avx;
-#else
-  return false;
-#endif
-}
 
 }  // namespace
 
-bool available(Isa isa) { return isa == Isa::kScalar || has_avx(); }
+bool available(Isa isa) { return isa == Isa::kScalar || cpu_has_avx(); }
 
 void solve4_columns(Isa isa, const cd* a, const int* perm, const cd* inverse_diagonal,
                     const cd* b, Eigen::Index ldb, const int* cols, int ncols, cd* x,
@@ -107,7 +88,7 @@ void solve4_columns(Isa isa, const cd* a, const int* perm, const cd* inverse_dia
 
 void solve4_columns(const cd* a, const int* perm, const cd* inverse_diagonal, const cd* b,
                     Eigen::Index ldb, const int* cols, int ncols, cd* x, Eigen::Index ldx) {
-  solve4_columns(has_avx() ? Isa::kAvx : Isa::kScalar, a, perm, inverse_diagonal, b, ldb, cols,
+  solve4_columns(cpu_has_avx() ? Isa::kAvx : Isa::kScalar, a, perm, inverse_diagonal, b, ldb, cols,
                  ncols, x, ldx);
 }
 

@@ -9,7 +9,7 @@
 #include "aerotune/lti/complex_arithmetic.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "architecture/closure_lu.hpp"
-#include "lti/vector_clones.hpp"
+#include "lti/instruction_sets.hpp"
 
 namespace aerotune {
 

@@ -12,7 +12,7 @@
 
 #include "aerotune/error.hpp"
 #include "aerotune/lti/complex_arithmetic.hpp"
-#include "lti/vector_clones.hpp"
+#include "lti/instruction_sets.hpp"
 
 namespace aerotune {
 

@@ -4,10 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define AEROTUNE_X86_KERNELS 1
-#include <immintrin.h>
-#endif
+#include "lti/instruction_sets.hpp"
 
 namespace aerotune {
 namespace {
@@ -46,11 +43,7 @@ struct Ops {
 
 // Everything defined in this region is compiled for AVX and only called
 // after the processor has been checked for it.
-#pragma GCC push_options
-#pragma GCC target("avx")
-#ifdef __clang__
-#pragma clang attribute push(__attribute__((target("avx"))), apply_to = function)
-#endif
+AEROTUNE_AVX_BEGIN
 namespace avx {
 struct Ops {
   using Vector = __m256d;
@@ -75,15 +68,7 @@ struct Ops {
 };
 #include "small_matvec_kernel.inc"
 }  // namespace avx
-#ifdef __clang__
-#pragma clang attribute pop
-#endif
-#pragma GCC pop_options
-
-bool has_avx() {
-  static const bool avx = __builtin_cpu_supports("avx");
-  return avx;
-}
+AEROTUNE_AVX_END
 #endif
 
 }  // namespace
@@ -96,7 +81,7 @@ bool small_matvec_available(MatvecIsa isa) {
     case MatvecIsa::kSse2:
       return true;
     case MatvecIsa::kAvx:
-      return has_avx();
+      return cpu_has_avx();
 #endif
     default:
       return false;
@@ -109,7 +94,7 @@ void small_matvec(MatvecIsa isa, Eigen::Index m, Eigen::Index n, const double* a
   switch (isa) {
 #ifdef AEROTUNE_X86_KERNELS
     case MatvecIsa::kAvx:
-      if (has_avx()) {
+      if (cpu_has_avx()) {
         avx::matvec<avx::Ops>(m, n, a, lda, x, y);
         return;
       }
@@ -130,7 +115,7 @@ void small_matvec(MatvecIsa isa, Eigen::Index m, Eigen::Index n, const double* a
 void small_matvec(Eigen::Index m, Eigen::Index n, const double* a, Eigen::Index lda,
                   const double* x, double* y) {
 #ifdef AEROTUNE_X86_KERNELS
-  small_matvec(has_avx() ? MatvecIsa::kAvx : MatvecIsa::kSse2, m, n, a, lda, x, y);
+  small_matvec(cpu_has_avx() ? MatvecIsa::kAvx : MatvecIsa::kSse2, m, n, a, lda, x, y);
 #else
   small_matvec(MatvecIsa::kScalar, m, n, a, lda, x, y);
 #endif
