@@ -25,32 +25,32 @@ using closure_lu::lu_solve;
 
 // Row i of M = I - U_y P (column-major, leading dimension nu): the row's
 // y columns [y0, y1) of r against the rows of P (pp[t + j ny] = P(t, j)).
-// Each entry sums over the columns in the pattern's order, the y columns
-// outer so that one coefficient meets the whole row of P (unrolled when the
-// size is a compile-time constant, N > 0).
+// Each entry sums over the columns in the pattern's order. With the size a
+// compile-time constant (N > 0) the y columns go outer, so that one
+// coefficient meets the whole row of P with the sums held in registers;
+// otherwise entry by entry. The same sums either way.
 template <int N>
 void closure_row(const cd* r, const int* y0, const int* y1, const cd* pp, int nv, int ny, int i,
                  cd* mm, int size = N) {
-  const int nu = N > 0 ? N : size;
-  constexpr int kCapacity = N > 0 ? N : 16;
-  if (N == 0 && nu > kCapacity) {
-    // Wide closures (more than 16 plant inputs): entry by entry.
-    for (int j = 0; j < nu; ++j) {
+  if constexpr (N > 0) {
+    cd sum[N];
+    for (int j = 0; j < N; ++j) sum[j] = i == j ? cd(1.0) : cd(0.0);
+    for (const int* c = y0; c != y1; ++c) {
+      const cd rc = r[*c];
+      const cd* pt = pp + (*c - nv);
+      for (int j = 0; j < N; ++j) {
+        sum[j] -= complex_mul(rc, pt[static_cast<std::ptrdiff_t>(j) * ny]);
+      }
+    }
+    for (int j = 0; j < N; ++j) mm[i + j * N] = sum[j];
+  } else {
+    for (int j = 0; j < size; ++j) {
       const cd* pj = pp + static_cast<std::ptrdiff_t>(j) * ny;
       cd sum = i == j ? cd(1.0) : cd(0.0);
       for (const int* c = y0; c != y1; ++c) sum -= complex_mul(r[*c], pj[*c - nv]);
-      mm[i + j * nu] = sum;
+      mm[i + j * size] = sum;
     }
-    return;
   }
-  cd sum[kCapacity];
-  for (int j = 0; j < nu; ++j) sum[j] = i == j ? cd(1.0) : cd(0.0);
-  for (const int* c = y0; c != y1; ++c) {
-    const cd rc = r[*c];
-    const cd* pt = pp + (*c - nv);
-    for (int j = 0; j < nu; ++j) sum[j] -= complex_mul(rc, pt[static_cast<std::ptrdiff_t>(j) * ny]);
-  }
-  for (int j = 0; j < nu; ++j) mm[i + j * nu] = sum[j];
 }
 
 class SmallLu {

@@ -511,9 +511,6 @@ void close_set(const std::vector<std::vector<int>>& edges, std::vector<char>& ma
   }
 }
 
-}  // namespace
-
-namespace {
 // Whether x[0..n) are all +-0 (NaN is not): the bits without the sign, OR-ed,
 // a loop the compiler vectorises, unlike the compare-and-branch scan.
 bool all_zero(const double* x, int n) {
@@ -525,6 +522,7 @@ bool all_zero(const double* x, int n) {
   }
   return bits == 0;
 }
+
 }  // namespace
 
 void GoalContext::index_derivatives(ModelCache& c) {
