@@ -129,7 +129,7 @@ struct GoalContext::ModelCache {
   };
   std::vector<Reach> reach;
   Eigen::MatrixXd y_moved;  // step(): C x on the moved rows
-  std::vector<int> candidates, sim_pos;  // simulated-block scratch
+  std::vector<int> candidates, sim_pos;  // state-set scratch (simulated block, adjoint)
   std::vector<char> in_reach, in_x;
   // Adjoint scratch: the co-reachable states of the current request, the
   // transposed block of A on them, positions of states in the compact
