@@ -9,7 +9,8 @@
 // several right-hand sides of a 4 x 4 factorisation also runs two columns
 // per AVX register; each column's operations are the scalar solve's, in its
 // order, with plain complex products (no fused multiply-add), so every
-// instruction set gives the same bits.
+// instruction set gives the same bits. The grid sweep factors sixteen
+// closures at once, four per vector register (the _lanes functions).
 #pragma once
 
 #include <Eigen/Core>
@@ -93,5 +94,21 @@ void solve4_columns(const cd* a, const int* perm, const cd* inverse_diagonal, co
 void solve4_columns(Isa isa, const cd* a, const int* perm, const cd* inverse_diagonal,
                     const cd* b, Eigen::Index ldb, const int* cols, int ncols, cd* x,
                     Eigen::Index ldx);
+
+// Sixteen matrices at once, one per lane, parts apart: entry (i, j) of lane
+// l at [(i * n + j) * kLanes + l] of re and im. lu_factor_lanes factors
+// them in place like lu_factor<0>, lane by lane: the same pivots, the same
+// skips of a zero pivot and of a zero multiplier, the same bits, with each
+// lane's row interchanges as pivot_rows[k * kLanes + l] (a row index, held
+// as a double) and U's reciprocal diagonal as inverse_*[k * kLanes + l].
+// lu_solve_lanes then solves for one right-hand side per lane, in place in
+// x ([i * kLanes + l]), like lu_solve<0>. n <= kMaxLaneSize.
+constexpr int kLanes = 16;
+constexpr int kMaxLaneSize = 8;
+void lu_factor_lanes(int n, double* re, double* im, double* pivot_rows, double* inverse_re,
+                     double* inverse_im);
+void lu_solve_lanes(int n, const double* re, const double* im, const double* pivot_rows,
+                    const double* inverse_re, const double* inverse_im, double* x_re,
+                    double* x_im);
 
 }  // namespace aerotune::closure_lu

@@ -37,6 +37,15 @@
 #define AEROTUNE_VECTOR_CLONES
 #endif
 
+// A helper of an AEROTUNE_VECTOR_CLONES kernel: forced inline, so that each
+// clone compiles it for its own instruction set (a helper called out of
+// line runs the baseline's code in every clone).
+#if defined(__GNUC__)
+#define AEROTUNE_CLONE_INLINE inline __attribute__((always_inline))
+#else
+#define AEROTUNE_CLONE_INLINE inline
+#endif
+
 namespace aerotune {
 
 // Whether this processor runs AVX (checked once).
