@@ -9,7 +9,15 @@
 
 #include "aerotune/error.hpp"
 #include "aerotune/lti/complex_arithmetic.hpp"
+#include "lti/instruction_sets.hpp"
+#include "lti/lanes.hpp"
 #include "suggestion.hpp"
+
+// GCC notes at each lane helper's call that a 32-byte vector would be
+// returned differently without AVX: none is, the helpers are always inlined.
+#if defined(__GNUC__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace aerotune {
 
@@ -343,6 +351,79 @@ void Block::frequency_response(Complex z, Eigen::MatrixXcd& out) const {
   if (n == 0) return;
   prepare(z, false);
   out.noalias() += c_c_ * x_b_;
+}
+
+namespace {
+
+// frequency_response's one- and two-state path on four points per vector:
+// small_inverse, real_right_product and D + C (X B), each operation theirs
+// in their order (complex minus real leaves the imaginary part; a real
+// times a complex scales both parts; sums start from zero).
+AEROTUNE_VECTOR_CLONES void small_response_lanes(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                                 const Eigen::MatrixXd& c, const Eigen::MatrixXd& d,
+                                                 const double* z_re, const double* z_im, int count,
+                                                 double* re, double* im) {
+  using namespace lanes;
+  const Eigen::Index n = a.rows(), m = b.cols(), p = c.rows();
+  const auto scale = [](double r, const Complex4& z) { return Complex4{splat(r) * z.re, splat(r) * z.im}; };
+  const auto add = [](const Complex4& x, const Complex4& y) { return Complex4{x.re + y.re, x.im + y.im}; };
+  const Complex4 zero{splat(0.0), splat(0.0)};
+  for (int g = 0; g < count; g += 4) {
+    const Complex4 z = load(z_re + g, z_im + g);
+    Complex4 x[2][2];
+    if (n == 1) {
+      x[0][0] = reciprocal(Complex4{z.re - splat(a(0, 0)), z.im});
+    } else {
+      const Complex4 m00{z.re - splat(a(0, 0)), z.im}, m11{z.re - splat(a(1, 1)), z.im};
+      const double m01 = -a(0, 1), m10 = -a(1, 0);
+      const Complex4 prod = mul(m00, m11);
+      const Complex4 inv_det = reciprocal(Complex4{prod.re - splat(m01 * m10), prod.im});
+      x[0][0] = mul(m11, inv_det);
+      x[0][1] = scale(-m01, inv_det);
+      x[1][0] = scale(-m10, inv_det);
+      x[1][1] = mul(m00, inv_det);
+    }
+    for (Eigen::Index j = 0; j < m; ++j) {
+      Complex4 xb[2];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        Complex4 sum = zero;
+        for (Eigen::Index k = 0; k < n; ++k) sum = add(sum, scale(b(k, j), x[i][k]));
+        xb[i] = sum;
+      }
+      for (Eigen::Index i = 0; i < p; ++i) {
+        Complex4 sum = zero;
+        for (Eigen::Index k = 0; k < n; ++k) sum = add(sum, scale(c(i, k), xb[k]));
+        const std::size_t at = (static_cast<std::size_t>(i) * m + j) * count + g;
+        store(re + at, im + at, Complex4{splat(d(i, j)) + sum.re, sum.im});
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void Block::frequency_response_lanes(const double* z_re, const double* z_im, int count,
+                                     double* re, double* im) const {
+  const Eigen::Index n = realization_.num_states();
+  const Eigen::Index m = realization_.num_inputs(), p = realization_.num_outputs();
+  if (count % 4 != 0) {
+    internal_error(fmt::format("block '{}': {} lanes is not a multiple of 4", name_, count));
+  }
+  if (n == 1 || n == 2) {
+    small_response_lanes(realization_.a(), realization_.b(), realization_.c(), realization_.d(), z_re,
+                         z_im, count, re, im);
+    return;
+  }
+  for (int l = 0; l < count; ++l) {
+    frequency_response(Complex(z_re[l], z_im[l]), lanes_scratch_);
+    for (Eigen::Index i = 0; i < p; ++i) {
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const std::size_t at = (static_cast<std::size_t>(i) * m + j) * count + l;
+        re[at] = lanes_scratch_(i, j).real();
+        im[at] = lanes_scratch_(i, j).imag();
+      }
+    }
+  }
 }
 
 void Block::frequency_response_derivative(Complex z, int p, Eigen::MatrixXcd& out) const {

@@ -1,11 +1,14 @@
-// frequency_response and its derivative allocate nothing once warmed up.
+// frequency_response, its derivative and its lanes form allocate nothing
+// once warmed up.
 // Counts every malloc in this test binary (operator new and Eigen both end in
 // malloc); not under AddressSanitizer, which owns malloc itself.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <complex>
 #include <cstdlib>
+#include <vector>
 
 #include "aerotune/blocks/factory.hpp"
 
@@ -63,6 +66,14 @@ TEST(Allocation, FrequencyResponseIsAllocationFreeAfterWarmUp) {
     block->frequency_response(z0, g);
     for (int p = 0; p < block->num_parameters(); ++p) block->frequency_response_derivative(z0, p, dg);
     if (block->num_parameters() == 0) dg = g;
+    // The grid sweep's lanes: sixteen points, into storage sized once.
+    double z_re[16], z_im[16];
+    for (int l = 0; l < 16; ++l) {
+      z_re[l] = std::cos(0.1 * (l + 1));
+      z_im[l] = std::sin(0.1 * (l + 1));
+    }
+    std::vector<double> lanes_re(g.size() * 16), lanes_im(g.size() * 16);
+    block->frequency_response_lanes(z_re, z_im, 16, lanes_re.data(), lanes_im.data());
 
     g_mallocs = 0;
     g_counting = true;
@@ -72,6 +83,7 @@ TEST(Allocation, FrequencyResponseIsAllocationFreeAfterWarmUp) {
       for (int p = 0; p < block->num_parameters(); ++p) {
         block->frequency_response_derivative(z, p, dg);
       }
+      block->frequency_response_lanes(z_re, z_im, 16, lanes_re.data(), lanes_im.data());
     }
     g_counting = false;
     EXPECT_EQ(g_mallocs.load(), 0) << type;

@@ -93,6 +93,13 @@ class Block {
   // At a pole of the block (e.g. z = 1 for an integrator) the result is not
   // finite. No allocation once `out` has the right size.
   void frequency_response(std::complex<double> z, Eigen::MatrixXcd& out) const;
+  // The response at `count` points at once (a multiple of 4; z_re[l],
+  // z_im[l]) into re and im: entry (i, j) of point l at
+  // [(i * inputs + j) * count + l]. Each point's value is frequency_response's
+  // to the bit; a block with one or two states computes four points per
+  // vector. No allocation once the scratch has the block's shape.
+  void frequency_response_lanes(const double* z_re, const double* z_im, int count, double* re,
+                                double* im) const;
   // Derivative of the frequency response with respect to parameter `p`.
   void frequency_response_derivative(std::complex<double> z, int p, Eigen::MatrixXcd& out) const;
   // A block without states (a sum, a gain, a linearised saturation)
@@ -153,6 +160,7 @@ class Block {
   mutable std::complex<double> last_z_{0.0, 0.0};
   mutable bool have_x_b_ = false;  // lu_, x_b_ valid for last_z_
   mutable bool have_c_x_ = false;  // x_, c_x_ valid for last_z_
+  mutable Eigen::MatrixXcd lanes_scratch_;  // frequency_response_lanes, more than 2 states
   std::uint64_t revision_ = 0;     // set by rebuild()
   static std::uint64_t next_revision();
 };
