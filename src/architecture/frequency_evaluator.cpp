@@ -9,14 +9,12 @@
 #include "aerotune/lti/complex_arithmetic.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "architecture/closure_lu.hpp"
+#include "architecture/frequency_evaluator_impl.hpp"
 #include "lti/instruction_sets.hpp"
 
 namespace aerotune {
 
 using cd = std::complex<double>;
-// A signal's coefficients over the sources [v; y] are one row: row-major so
-// that the row operations of the sweep run over contiguous memory.
-using RowMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 namespace {
 
@@ -53,180 +51,10 @@ void closure_row(const cd* r, const int* y0, const int* y1, const cd* pp, int nv
   }
 }
 
-class SmallLu {
- public:
-  // The n x n matrix to factor, written in place by the caller (column-major).
-  cd* matrix(Eigen::Index n) {
-    if (lu_.rows() != n) {
-      lu_.resize(n, n);
-      perm_.resize(static_cast<std::size_t>(n));
-      inverse_diagonal_.resize(n);
-    }
-    return lu_.data();
-  }
-  // Factors matrix() in place.
-  void factor() {
-    const Eigen::Index n = lu_.rows();
-    cd* a = lu_.data();
-    switch (n) {
-      case 1: lu_factor<1>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 2: lu_factor<2>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 3: lu_factor<3>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 4: lu_factor<4>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      default: lu_factor<0>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-    }
-  }
-  // Columns `cols[0..ncols)` of x = M^-1 rhs (x sized n x rhs.cols() once;
-  // the other columns are left as they were).
-  void solve_columns(const Eigen::MatrixXcd& rhs, const int* cols, int ncols,
-                     Eigen::MatrixXcd& x) const {
-    const Eigen::Index n = lu_.rows();
-    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
-    if (n == 4) {  // two columns per AVX register where the processor has it
-      closure_lu::solve4_columns(lu_.data(), perm_.data(), inverse_diagonal_.data(), rhs.data(),
-                                 rhs.outerStride(), cols, ncols, x.data(), x.outerStride());
-      return;
-    }
-    for (int q = 0; q < ncols; ++q) solve_column(rhs.col(cols[q]).data(), x.col(cols[q]).data());
-  }
-  // x = M^-1 rhs for every column.
-  void solve(const Eigen::MatrixXcd& rhs, Eigen::MatrixXcd& x) const {
-    const Eigen::Index n = lu_.rows();
-    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
-    for (Eigen::Index c = 0; c < rhs.cols(); ++c) solve_column(rhs.col(c).data(), x.col(c).data());
-  }
-
- private:
-  void solve_column(const cd* b, cd* x) const {
-    const Eigen::Index n = lu_.rows();
-    const cd* a = lu_.data();
-    const int* p = perm_.data();
-    const cd* d = inverse_diagonal_.data();
-    switch (n) {
-      case 1: lu_solve<1>(a, n, p, d, b, x); break;
-      case 2: lu_solve<2>(a, n, p, d, b, x); break;
-      case 3: lu_solve<3>(a, n, p, d, b, x); break;
-      case 4: lu_solve<4>(a, n, p, d, b, x); break;
-      default: lu_solve<0>(a, n, p, d, b, x); break;
-    }
-  }
-
-  Eigen::MatrixXcd lu_;
-  Eigen::VectorXcd inverse_diagonal_;
-  std::vector<int> perm_;
-};
-
 }  // namespace
 
-struct ClosedLoopFrequencyResponse::Impl {
-  const Architecture* arch = nullptr;
-  int ns = 0, nv = 0, ny = 0, nu = 0, nm = 0, width = 0;
-  std::vector<int> injection;  // source column injected at each signal, -1 none
-  std::vector<int> measured;
-  // The controller program: one step per used controller output port, in
-  // frequency order, with its input signals flattened. A block-driven input
-  // some step reads before the step that writes it (possible only through a
-  // structurally zero dependence) reads zero: it is left out of the list.
-  struct Step {
-    int block = 0, port = 0, signal = 0;
-    int first_input = 0, num_inputs = 0;  // into input_signal / input_port
-  };
-  std::vector<Step> steps;
-  std::vector<int> input_signal, input_port;  // per step input: its signal, its block input
-  std::vector<int> active_blocks;  // blocks with a used output (their response is needed)
-  // Structural pattern: the columns of [v; y] a signal's row can be nonzero
-  // in, sorted: cols[col_begin[s] .. col_begin[s + 1]), the y columns from
-  // col_y[s]. Each axis of a cascaded loop sees a few sources only, so the
-  // row operations run over a few columns instead of the full width. The
-  // other entries of rows and drows stay exactly zero; skipping them skips
-  // only additions of zero, so the values are those of the dense sweep.
-  std::vector<int> col_begin, col_y, cols;
-  // Per block: the steps whose rows depend on that block's parameters.
-  std::vector<std::vector<int>> affected;
-  const std::vector<int>* dirty = nullptr;  // steps the last derivative pass wrote
-  std::vector<char> dhot;                   // signal's drows row written by the last pass
-  // (*plant_grid)[m][k]: plant response (plant_outputs x plant_inputs) at
-  // grid point k. Immutable once made, so evaluators on the same
-  // architecture and grid share it (see the plant_source constructor).
-  std::shared_ptr<const std::vector<std::vector<Eigen::MatrixXcd>>> plant_grid;
-  // Per model: the plant restricted to the diagram's plant channels (so an
-  // off-grid point solves only for the inputs the loop uses).
-  std::vector<FrequencyResponseEvaluator> plant_eval;
-  // Off-grid plant responses, per model, for the last few frequencies:
-  // the derivatives at a refined peak follow the value there, and the plant
-  // is fixed, so they need no second plant solve.
-  struct PlantAt {
-    double w = -1.0;
-    std::vector<Eigen::MatrixXcd> p;
-  };
-  static constexpr int kPlantMemo = 16;
-  std::vector<PlantAt> plant_memo;
-  int plant_memo_next = 0;
-  const std::vector<Eigen::MatrixXcd>* plant_at = nullptr;  // the last evaluate_at's
-  void plant_at_w(double w);
+using frequency_detail::RowMatrix;
 
-  // Scratch. rows/drows hold every signal's coefficients and their
-  // derivative; rows outside the steps are constant (set at construction),
-  // and drows outside the last pass's steps are zero.
-  RowMatrix rows, drows;
-  std::vector<Eigen::MatrixXcd> g;         // per block response at the current z ...
-  std::vector<const Eigen::MatrixXcd*> gp;  // ... or its cached one on the grid: read this
-  // Block responses on the grid, kept while the block's revision holds: most
-  // controller blocks (filters, notches, sums, saturations) are fixed during
-  // a tune. A block whose response has changed more than kMaxChanges times
-  // is a tuned one and is no longer cached.
-  struct GridBlockCache {
-    std::uint64_t revision = 0;  // of the responses held (0: none)
-    int changes = 0;
-    std::vector<Eigen::MatrixXcd> g;  // per grid point
-    std::vector<char> have;
-  };
-  static constexpr int kMaxChanges = 2;
-  std::vector<GridBlockCache> grid_cache;
-  std::size_t grid_size = 0;
-  void block_responses(cd z, int k);
-  // Block b's response at grid point k from its cache (computed there on
-  // first use), or null when b is not cached (a tuned block).
-  const Eigen::MatrixXcd* cached_response(int b, cd z, int k);
-  Eigen::MatrixXcd dg;
-  Eigen::MatrixXcd u_rows, dx, dy, tmp;
-  // Whether the requested outputs see the plant at all (some measured row
-  // has a y column): if not, every output is R_mv and no closure is needed.
-  bool outputs_see_plant = false;
-  // The rows of Y = P X the closure and its derivative read: the y columns
-  // of the plant-input and measured rows; and those of the measured rows.
-  std::vector<int> y_used, y_measured;
-  // Per-model closure state, kept for the derivative passes.
-  std::vector<SmallLu> lu;
-  std::vector<Eigen::MatrixXcd> x_mat, y_mat;
-
-  cd* row(int s) { return rows.data() + static_cast<std::ptrdiff_t>(s) * width; }
-  cd* drow(int s) { return drows.data() + static_cast<std::ptrdiff_t>(s) * width; }
-  const int* cols_of(int s) const { return cols.data() + col_begin[s]; }
-  const int* cols_end(int s) const { return cols.data() + col_begin[s + 1]; }
-  const int* ycols_of(int s) const { return cols.data() + col_y[s]; }
-
-  void compile();
-  void controller_pass(cd z, int k);  // k: grid index, or -1 off the grid
-  void derivative_pass(cd z, int param);
-  void factor(int m, const Eigen::MatrixXcd& p, const int* x_cols, int num_x_cols);
-  void close(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& out);
-  void close_derivative(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& dout);
-  cd paired_dot(const cd* r, int s, const Eigen::MatrixXcd& a, int c) const;
-  void close_entries(int m, const Eigen::MatrixXcd& p,
-                     const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out);
-
-  // For close_entries: the plant input (index into plant_input_signals) each
-  // measured signal is, or -1; and per measured signal R_my P (1 x nu).
-  std::vector<int> measured_input;
-  Eigen::MatrixXcd w_rows;
-  std::vector<long long> w_stamp;  // close_entries call that last filled a row of w_rows
-  long long entries_calls = 0;
-  // The columns of X the current evaluate_entries request reads (capacity nv).
-  std::vector<int> entry_x_cols;
-  std::vector<long long> x_col_stamp;
-  std::vector<int> all_x_cols;  // 0 .. nv-1
-};
 
 void ClosedLoopFrequencyResponse::Impl::compile() {
   const int nb = static_cast<int>(arch->diagram().blocks.size());
@@ -330,7 +158,8 @@ void ClosedLoopFrequencyResponse::Impl::compile() {
   }
 }
 
-const Eigen::MatrixXcd* ClosedLoopFrequencyResponse::Impl::cached_response(int b, cd z, int k) {
+ClosedLoopFrequencyResponse::Impl::GridBlockCache* ClosedLoopFrequencyResponse::Impl::grid_cache_of(
+    int b) {
   const Block& block = *arch->diagram().blocks[b].block;
   GridBlockCache& cache = grid_cache[b];
   if (cache.changes > kMaxChanges) return nullptr;
@@ -345,12 +174,18 @@ const Eigen::MatrixXcd* ClosedLoopFrequencyResponse::Impl::cached_response(int b
     cache.g.resize(grid_size);
     cache.have.assign(grid_size, 0);
   }
+  return &cache;
+}
+
+const Eigen::MatrixXcd* ClosedLoopFrequencyResponse::Impl::cached_response(int b, cd z, int k) {
+  GridBlockCache* cache = grid_cache_of(b);
+  if (cache == nullptr) return nullptr;
   const auto at = static_cast<std::size_t>(k);
-  if (!cache.have[at]) {
-    block.frequency_response(z, cache.g[at]);
-    cache.have[at] = 1;
+  if (!cache->have[at]) {
+    arch->diagram().blocks[b].block->frequency_response(z, cache->g[at]);
+    cache->have[at] = 1;
   }
-  return &cache.g[at];
+  return &cache->g[at];
 }
 
 void ClosedLoopFrequencyResponse::Impl::block_responses(cd z, int k) {
@@ -718,6 +553,29 @@ namespace {
 cd z_of(double w, double ts) { return std::polar(1.0, w * ts); }
 }  // namespace
 
+// Checks a request's entries and sets entry_x_cols to the columns of X they
+// read (an output that sees no plant reads none).
+void ClosedLoopFrequencyResponse::Impl::select_entries(
+    const std::vector<std::pair<int, int>>& entries) {
+  const int num_outputs = static_cast<int>(measured.size());
+  for (const auto& e : entries) {
+    if (e.first < 0 || e.first >= num_outputs || e.second < 0 || e.second >= nv) {
+      throw InputError(fmt::format("frequency response: entry ({}, {}) outside {} x {}", e.first,
+                                   e.second, num_outputs, nv));
+    }
+  }
+  ++entries_calls;
+  entry_x_cols.clear();
+  for (const auto& e : entries) {
+    const int s = measured[e.first];
+    const bool needs_x = measured_input[e.first] >= 0 || ycols_of(s) != cols_end(s);
+    if (needs_x && x_col_stamp[e.second] != entries_calls) {
+      x_col_stamp[e.second] = entries_calls;
+      entry_x_cols.push_back(e.second);
+    }
+  }
+}
+
 void ClosedLoopFrequencyResponse::evaluate(int k, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
   im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
@@ -729,23 +587,7 @@ void ClosedLoopFrequencyResponse::evaluate_entries(int k,
                                                    const std::vector<std::pair<int, int>>& entries,
                                                    Eigen::MatrixXcd& out) {
   Impl& im = *impl_;
-  for (const auto& e : entries) {
-    if (e.first < 0 || e.first >= num_outputs() || e.second < 0 || e.second >= num_inputs()) {
-      throw InputError(fmt::format("frequency response: entry ({}, {}) outside {} x {}", e.first,
-                                   e.second, num_outputs(), num_inputs()));
-    }
-  }
-  // The columns of X the entries read: an output that sees no plant reads none.
-  ++im.entries_calls;
-  im.entry_x_cols.clear();
-  for (const auto& e : entries) {
-    const int s = im.measured[e.first];
-    const bool needs_x = im.measured_input[e.first] >= 0 || im.ycols_of(s) != im.cols_end(s);
-    if (needs_x && im.x_col_stamp[e.second] != im.entries_calls) {
-      im.x_col_stamp[e.second] = im.entries_calls;
-      im.entry_x_cols.push_back(e.second);
-    }
-  }
+  im.select_entries(entries);
   im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
   out.resize(static_cast<Eigen::Index>(entries.size()), im.nm);
   for (int m = 0; m < im.nm; ++m) im.close_entries(m, (*im.plant_grid)[m][k], entries, out);

@@ -272,10 +272,7 @@ void GoalContext::ensure_grid() {
   if (grid_version_ == version_ && grid_entries_.size() == channels_.size()) return;
   grid_entries_.clear();
   for (const auto& c : channels_) grid_entries_.emplace_back(c->output, c->input);
-  grid_values_.resize(grid_.size());
-  for (std::size_t i = 0; i < grid_.size(); ++i) {
-    grid_evaluator_->evaluate_entries(static_cast<int>(i), grid_entries_, grid_values_[i]);
-  }
+  grid_evaluator_->evaluate_entries_on_grid(grid_entries_, grid_values_);
   grid_version_ = version_;
   ++stats_.grid_sweeps;
 }

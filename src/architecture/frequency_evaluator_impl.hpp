@@ -1,0 +1,268 @@
+// The closed-loop frequency evaluator's private state, shared by its
+// point-by-point evaluation (frequency_evaluator.cpp) and its whole-grid
+// sweep (grid_sweep.cpp).
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "aerotune/architecture/frequency_evaluator.hpp"
+#include "aerotune/lti/frequency_response.hpp"
+#include "architecture/closure_lu.hpp"
+
+namespace aerotune {
+
+namespace frequency_detail {
+
+using cd = std::complex<double>;
+// A signal's coefficients over the sources [v; y] are one row: row-major so
+// that the row operations of the sweep run over contiguous memory.
+using RowMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The closure's LU (closure_lu) with its storage.
+class SmallLu {
+ public:
+  // The n x n matrix to factor, written in place by the caller (column-major).
+  cd* matrix(Eigen::Index n) {
+    if (lu_.rows() != n) {
+      lu_.resize(n, n);
+      perm_.resize(static_cast<std::size_t>(n));
+      inverse_diagonal_.resize(n);
+    }
+    return lu_.data();
+  }
+  // Factors matrix() in place.
+  void factor() {
+    const Eigen::Index n = lu_.rows();
+    cd* a = lu_.data();
+    switch (n) {
+      case 1: closure_lu::lu_factor<1>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 2: closure_lu::lu_factor<2>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 3: closure_lu::lu_factor<3>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      case 4: closure_lu::lu_factor<4>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+      default: closure_lu::lu_factor<0>(a, n, perm_.data(), inverse_diagonal_.data()); break;
+    }
+  }
+  // Columns `cols[0..ncols)` of x = M^-1 rhs (x sized n x rhs.cols() once;
+  // the other columns are left as they were).
+  void solve_columns(const Eigen::MatrixXcd& rhs, const int* cols, int ncols,
+                     Eigen::MatrixXcd& x) const {
+    const Eigen::Index n = lu_.rows();
+    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
+    if (n == 4) {  // two columns per AVX register where the processor has it
+      closure_lu::solve4_columns(lu_.data(), perm_.data(), inverse_diagonal_.data(), rhs.data(),
+                                 rhs.outerStride(), cols, ncols, x.data(), x.outerStride());
+      return;
+    }
+    for (int q = 0; q < ncols; ++q) solve_column(rhs.col(cols[q]).data(), x.col(cols[q]).data());
+  }
+  // x = M^-1 rhs for every column.
+  void solve(const Eigen::MatrixXcd& rhs, Eigen::MatrixXcd& x) const {
+    const Eigen::Index n = lu_.rows();
+    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
+    for (Eigen::Index c = 0; c < rhs.cols(); ++c) solve_column(rhs.col(c).data(), x.col(c).data());
+  }
+
+ private:
+  void solve_column(const cd* b, cd* x) const {
+    const Eigen::Index n = lu_.rows();
+    const cd* a = lu_.data();
+    const int* p = perm_.data();
+    const cd* d = inverse_diagonal_.data();
+    switch (n) {
+      case 1: closure_lu::lu_solve<1>(a, n, p, d, b, x); break;
+      case 2: closure_lu::lu_solve<2>(a, n, p, d, b, x); break;
+      case 3: closure_lu::lu_solve<3>(a, n, p, d, b, x); break;
+      case 4: closure_lu::lu_solve<4>(a, n, p, d, b, x); break;
+      default: closure_lu::lu_solve<0>(a, n, p, d, b, x); break;
+    }
+  }
+
+  Eigen::MatrixXcd lu_;
+  Eigen::VectorXcd inverse_diagonal_;
+  std::vector<int> perm_;
+};
+
+}  // namespace frequency_detail
+
+struct ClosedLoopFrequencyResponse::Impl {
+  using cd = frequency_detail::cd;
+  using RowMatrix = frequency_detail::RowMatrix;
+  const Architecture* arch = nullptr;
+  int ns = 0, nv = 0, ny = 0, nu = 0, nm = 0, width = 0;
+  std::vector<int> injection;  // source column injected at each signal, -1 none
+  std::vector<int> measured;
+  // The controller program: one step per used controller output port, in
+  // frequency order, with its input signals flattened. A block-driven input
+  // some step reads before the step that writes it (possible only through a
+  // structurally zero dependence) reads zero: it is left out of the list.
+  struct Step {
+    int block = 0, port = 0, signal = 0;
+    int first_input = 0, num_inputs = 0;  // into input_signal / input_port
+  };
+  std::vector<Step> steps;
+  std::vector<int> input_signal, input_port;  // per step input: its signal, its block input
+  std::vector<int> active_blocks;  // blocks with a used output (their response is needed)
+  // Structural pattern: the columns of [v; y] a signal's row can be nonzero
+  // in, sorted: cols[col_begin[s] .. col_begin[s + 1]), the y columns from
+  // col_y[s]. Each axis of a cascaded loop sees a few sources only, so the
+  // row operations run over a few columns instead of the full width. The
+  // other entries of rows and drows stay exactly zero; skipping them skips
+  // only additions of zero, so the values are those of the dense sweep.
+  std::vector<int> col_begin, col_y, cols;
+  // Per block: the steps whose rows depend on that block's parameters.
+  std::vector<std::vector<int>> affected;
+  const std::vector<int>* dirty = nullptr;  // steps the last derivative pass wrote
+  std::vector<char> dhot;                   // signal's drows row written by the last pass
+  // (*plant_grid)[m][k]: plant response (plant_outputs x plant_inputs) at
+  // grid point k. Immutable once made, so evaluators on the same
+  // architecture and grid share it (see the plant_source constructor).
+  std::shared_ptr<const std::vector<std::vector<Eigen::MatrixXcd>>> plant_grid;
+  // Per model: the plant restricted to the diagram's plant channels (so an
+  // off-grid point solves only for the inputs the loop uses).
+  std::vector<FrequencyResponseEvaluator> plant_eval;
+  // Off-grid plant responses, per model, for the last few frequencies:
+  // the derivatives at a refined peak follow the value there, and the plant
+  // is fixed, so they need no second plant solve.
+  struct PlantAt {
+    double w = -1.0;
+    std::vector<Eigen::MatrixXcd> p;
+  };
+  static constexpr int kPlantMemo = 16;
+  std::vector<PlantAt> plant_memo;
+  int plant_memo_next = 0;
+  const std::vector<Eigen::MatrixXcd>* plant_at = nullptr;  // the last evaluate_at's
+  void plant_at_w(double w);
+
+  // Scratch. rows/drows hold every signal's coefficients and their
+  // derivative; rows outside the steps are constant (set at construction),
+  // and drows outside the last pass's steps are zero.
+  RowMatrix rows, drows;
+  std::vector<Eigen::MatrixXcd> g;         // per block response at the current z ...
+  std::vector<const Eigen::MatrixXcd*> gp;  // ... or its cached one on the grid: read this
+  // Block responses on the grid, kept while the block's revision holds: most
+  // controller blocks (filters, notches, sums, saturations) are fixed during
+  // a tune. A block whose response has changed more than kMaxChanges times
+  // is a tuned one and is no longer cached.
+  struct GridBlockCache {
+    std::uint64_t revision = 0;  // of the responses held (0: none)
+    int changes = 0;
+    std::vector<Eigen::MatrixXcd> g;  // per grid point
+    std::vector<char> have;
+  };
+  static constexpr int kMaxChanges = 2;
+  std::vector<GridBlockCache> grid_cache;
+  std::size_t grid_size = 0;
+  void block_responses(cd z, int k);
+  // Block b's grid cache, emptied if its revision changed, or null when b
+  // is not cached (a tuned block).
+  GridBlockCache* grid_cache_of(int b);
+  // Block b's response at grid point k from its cache (computed there on
+  // first use), or null when b is not cached (a tuned block).
+  const Eigen::MatrixXcd* cached_response(int b, cd z, int k);
+  Eigen::MatrixXcd dg;
+  Eigen::MatrixXcd u_rows, dx, dy, tmp;
+  // Whether the requested outputs see the plant at all (some measured row
+  // has a y column): if not, every output is R_mv and no closure is needed.
+  bool outputs_see_plant = false;
+  // The rows of Y = P X the closure and its derivative read: the y columns
+  // of the plant-input and measured rows; and those of the measured rows.
+  std::vector<int> y_used, y_measured;
+  // Per-model closure state, kept for the derivative passes.
+  std::vector<frequency_detail::SmallLu> lu;
+  std::vector<Eigen::MatrixXcd> x_mat, y_mat;
+
+  cd* row(int s) { return rows.data() + static_cast<std::ptrdiff_t>(s) * width; }
+  cd* drow(int s) { return drows.data() + static_cast<std::ptrdiff_t>(s) * width; }
+  const int* cols_of(int s) const { return cols.data() + col_begin[s]; }
+  const int* cols_end(int s) const { return cols.data() + col_begin[s + 1]; }
+  const int* ycols_of(int s) const { return cols.data() + col_y[s]; }
+
+  void compile();
+  void controller_pass(cd z, int k);  // k: grid index, or -1 off the grid
+  void derivative_pass(cd z, int param);
+  void factor(int m, const Eigen::MatrixXcd& p, const int* x_cols, int num_x_cols);
+  void close(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& out);
+  void close_derivative(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& dout);
+  cd paired_dot(const cd* r, int s, const Eigen::MatrixXcd& a, int c) const;
+  void select_entries(const std::vector<std::pair<int, int>>& entries);
+  void close_entries(int m, const Eigen::MatrixXcd& p,
+                     const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out);
+
+  // For close_entries: the plant input (index into plant_input_signals) each
+  // measured signal is, or -1; and per measured signal R_my P (1 x nu).
+  std::vector<int> measured_input;
+  Eigen::MatrixXcd w_rows;
+  std::vector<long long> w_stamp;  // close_entries call that last filled a row of w_rows
+  long long entries_calls = 0;
+  // The columns of X the current evaluate_entries request reads (capacity nv).
+  std::vector<int> entry_x_cols;
+  std::vector<long long> x_col_stamp;
+  std::vector<int> all_x_cols;  // 0 .. nv-1
+
+  // The whole-grid sweep (evaluate_entries_on_grid, grid_sweep.cpp) takes
+  // kLanes grid points at a time. Each pattern entry of every signal holds
+  // one value per lane, real and imaginary parts apart, so that one pass
+  // over the controller program serves every lane and its complex products
+  // run across lanes in vector registers. Each lane's arithmetic is that of
+  // controller_pass, factor and close_entries at its point, in their order:
+  // the same bits as evaluate_entries there. Loops of more than
+  // closure_lu::kMaxLaneSize plant inputs are swept point by point.
+  static constexpr int kLanes = closure_lu::kLanes;
+  struct Sweep {
+    bool ready = false;
+    std::vector<int> entry_of;  // [s * width + c]: index into cols, or -1 outside the pattern
+    // Per step input q: the (source, target) entries its coefficient
+    // multiplies and adds to, ops[op_begin[q] .. op_begin[q + 1]).
+    std::vector<int> op_begin;
+    std::vector<std::pair<int, int>> ops;
+    std::vector<int> injection_entry;  // per step: the entry its injection adds 1 to, or -1
+    std::vector<int> step_of_input;    // per step input q: its step
+    std::vector<double> re, im;        // signal values: [e * kLanes + l]
+    // The step input coefficients the current chunk reads: per q, kLanes
+    // values (in g_re/g_im for a stateless block, else in the fixed or
+    // tuned arrays below), and whether no lane, some or all are zero (0, 1, 2).
+    std::vector<double> g_re, g_im;  // [q * kLanes + l]
+    std::vector<const double*> q_re, q_im;
+    std::vector<char> q_zero;
+    // Coefficients of a cached (fixed) block's step inputs on the padded
+    // grid while the block's revision holds (0: none): per q, [k]; and
+    // their zero kind per chunk.
+    std::vector<std::uint64_t> fixed_revision;
+    std::vector<std::vector<double>> fixed_re, fixed_im;
+    std::vector<std::vector<char>> fixed_zero;
+    // The closure M = I - U_y P of one model ([(i * nu + j) * kLanes + l]),
+    // factored in place by closure_lu::lu_factor_lanes, and X's columns
+    // ([(c * nu + j) * kLanes + l]).
+    std::vector<double> m_re, m_im;
+    std::vector<double> pivot_rows, inverse_re, inverse_im;
+    std::vector<double> x_re, x_im;
+    // The grid's size in whole chunks (the lanes past its end repeat its
+    // last point), and the plant on it: [((m * ny + t) * nu + j) * padded_size + k].
+    std::size_t padded_size = 0;
+    std::vector<double> p_re, p_im;
+    // Per block: its constant response (a stateless block), or null.
+    std::vector<const Eigen::MatrixXcd*> constant;
+    // A tuned block's responses at the chunk's lanes (Block's lane layout).
+    std::vector<std::vector<double>> tuned_re, tuned_im;
+  } sweep;
+  void prepare_sweep();
+  void sweep_controller(const std::vector<double>& grid, int k0);
+  void sweep_fixed_coefficients(const std::vector<double>& grid, std::size_t q);
+  void sweep_closure(int m, int k0);
+  void sweep_solve();
+  void sweep_entries(int m, int l, int k, const std::vector<std::pair<int, int>>& entries,
+                     Eigen::MatrixXcd& out);
+  cd sweep_value(int s, int c, int l) const {
+    const int e = sweep.entry_of[static_cast<std::size_t>(s) * width + c];
+    if (e < 0) return cd(0.0);
+    const std::size_t at = static_cast<std::size_t>(e) * kLanes + l;
+    return cd(sweep.re[at], sweep.im[at]);
+  }
+};
+
+}  // namespace aerotune

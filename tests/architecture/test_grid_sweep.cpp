@@ -1,0 +1,81 @@
+// The whole-grid sweep (evaluate_entries_on_grid) against evaluate_entries
+// at every grid point, bit for bit: sixteen points per lane group, a partial
+// last group, requests of every shape, and parameter changes that take the
+// controller blocks through the grid cache (fixed) and past it (tuned).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <utility>
+
+#include "aerotune/architecture/architecture.hpp"
+#include "aerotune/architecture/frequency_evaluator.hpp"
+#include "aerotune/error.hpp"
+#include "aerotune/lti/frequency_response.hpp"
+#include "architecture/test_helpers.hpp"
+
+namespace aerotune {
+namespace {
+
+constexpr double kTs = 0.01;
+
+bool same_bits(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(std::complex<double>) * a.size()) == 0;
+}
+
+TEST(GridSweep, MatchesPointByPointBitForBit) {
+  Architecture arch = testing::reference_architecture();
+  const std::vector<std::string> inputs = {"roll.cmd", "pitch.cmd", "yaw.cmd", "heave.cmd",
+                                           "dlat",     "dlon",      "phi",     "hdot"};
+  const std::vector<std::string> outputs = {"phi",       "q",          "dlat",       "dcol",
+                                            "roll.u_ff", "pitch.u_ff", "yaw.e_rate", "heave.u_ff"};
+  // Two whole lane groups and a partial one.
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 37);
+  ClosedLoopFrequencyResponse fr(arch, inputs, outputs, grid);
+  // Every entry; scattered ones (most columns of X unused); feedforward
+  // outputs only (no closure at all).
+  std::vector<std::vector<std::pair<int, int>>> requests(3);
+  for (int o = 0; o < fr.num_outputs(); ++o) {
+    for (int i = 0; i < fr.num_inputs(); ++i) requests[0].emplace_back(o, i);
+  }
+  requests[1] = {{0, 0}, {5, 1}, {2, 4}, {3, 3}, {7, 3}, {6, 2}, {0, 0}, {4, 6}};
+  requests[2] = {{4, 0}, {5, 1}, {7, 3}, {4, 1}};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.05, 0.5);
+  std::vector<Eigen::MatrixXcd> swept;
+  Eigen::MatrixXcd point;
+  int compared = 0;
+  // Six parameter sets: the first changes find the tuned blocks in the grid
+  // cache, the later ones compute them at every lane. One set has a gain at
+  // exactly zero (a zero coefficient on every lane).
+  for (int round = 0; round < 6; ++round) {
+    for (int i : arch.tunable_parameters()) arch.set_parameter(i, u(rng));
+    if (round == 4) arch.set_parameter(arch.tunable_parameters().front(), 0.0);
+    for (const auto& request : requests) {
+      fr.evaluate_entries_on_grid(request, swept);
+      ASSERT_EQ(swept.size(), grid.size());
+      for (std::size_t k = 0; k < grid.size(); ++k) {
+        fr.evaluate_entries(static_cast<int>(k), request, point);
+        EXPECT_TRUE(same_bits(swept[k], point))
+            << "round " << round << ", " << request.size() << " entries, point " << k << ":\n"
+            << swept[k] << "\nagainst\n"
+            << point;
+        EXPECT_GT(point.norm(), 0.0);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 6 * 3 * 37);
+}
+
+TEST(GridSweep, RejectsAnEntryOutsideTheTransfer) {
+  Architecture arch = testing::reference_architecture();
+  ClosedLoopFrequencyResponse fr(arch, {"dlat"}, {"phi"}, {1.0, 2.0});
+  std::vector<Eigen::MatrixXcd> out;
+  EXPECT_THROW(fr.evaluate_entries_on_grid({{0, 1}}, out), InputError);
+  EXPECT_THROW(fr.evaluate_entries_on_grid({{-1, 0}}, out), InputError);
+}
+
+}  // namespace
+}  // namespace aerotune
