@@ -307,7 +307,8 @@ void ClosedLoopFrequencyResponse::Impl::sweep_solve() {
 }
 
 // Lane l's entries of model m, as factor() and close_entries() at grid
-// point k (sweep_closure(m) ran).
+// point k (sweep_closure and sweep_solve ran), into row k of the sweep's
+// output.
 void ClosedLoopFrequencyResponse::Impl::sweep_entries(
     int m, int l, int k, const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out) {
   const Eigen::MatrixXcd& p = (*plant_grid)[m][static_cast<std::size_t>(k)];
@@ -316,16 +317,17 @@ void ClosedLoopFrequencyResponse::Impl::sweep_entries(
     return cd(sweep.x_re[at], sweep.x_im[at]);
   };
   ++entries_calls;
+  const Eigen::Index col = static_cast<Eigen::Index>(m) * static_cast<Eigen::Index>(entries.size());
   for (std::size_t e = 0; e < entries.size(); ++e) {
     const int o = entries[e].first, i = entries[e].second;
     const int t = measured_input[o];
     if (t >= 0) {
-      out(static_cast<Eigen::Index>(e), m) = x(t, i);
+      out(k, col + static_cast<Eigen::Index>(e)) = x(t, i);
       continue;
     }
     const int s = measured[o];
     if (ycols_of(s) == cols_end(s)) {
-      out(static_cast<Eigen::Index>(e), m) = sweep_value(s, i, l);
+      out(k, col + static_cast<Eigen::Index>(e)) = sweep_value(s, i, l);
       continue;
     }
     if (w_stamp[o] != entries_calls) {
@@ -340,37 +342,35 @@ void ClosedLoopFrequencyResponse::Impl::sweep_entries(
     }
     cd sum = sweep_value(s, i, l);
     for (int j = 0; j < nu; ++j) sum += complex_mul(w_rows(o, j), x(j, i));
-    out(static_cast<Eigen::Index>(e), m) = sum;
+    out(k, col + static_cast<Eigen::Index>(e)) = sum;
   }
 }
 
 void ClosedLoopFrequencyResponse::evaluate_entries_on_grid(
-    const std::vector<std::pair<int, int>>& entries, std::vector<Eigen::MatrixXcd>& out) {
+    const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out) {
   Impl& im = *impl_;
   im.select_entries(entries);
+  const int nk = static_cast<int>(grid_.size());
+  const auto ne = static_cast<Eigen::Index>(entries.size());
+  out.resize(nk, ne * im.nm);
   if (im.nu > closure_lu::kMaxLaneSize) {
-    out.resize(grid_.size());
-    for (std::size_t k = 0; k < grid_.size(); ++k) evaluate_entries(static_cast<int>(k), entries, out[k]);
+    Eigen::MatrixXcd point;
+    for (int k = 0; k < nk; ++k) {
+      evaluate_entries(k, entries, point);
+      for (int m = 0; m < im.nm; ++m) out.row(k).segment(m * ne, ne) = point.col(m).transpose();
+    }
     return;
   }
   im.prepare_sweep();
-  const int nk = static_cast<int>(grid_.size());
-  out.resize(grid_.size());
   for (int k0 = 0; k0 < nk; k0 += Impl::kLanes) {
     im.sweep_controller(grid_, k0);
     const int lanes = std::min(Impl::kLanes, nk - k0);
-    for (int l = 0; l < lanes; ++l) {
-      out[static_cast<std::size_t>(k0 + l)].resize(static_cast<Eigen::Index>(entries.size()), im.nm);
-    }
     for (int m = 0; m < im.nm; ++m) {
       im.sweep_closure(m, k0);
-      if (!im.entry_x_cols.empty()) {
-        im.sweep_solve();
-      }
-      for (int l = 0; l < lanes; ++l) {
-        im.sweep_entries(m, l, k0 + l, entries, out[static_cast<std::size_t>(k0 + l)]);
-      }
+      if (!im.entry_x_cols.empty()) im.sweep_solve();
+      for (int l = 0; l < lanes; ++l) im.sweep_entries(m, l, k0 + l, entries, out);
     }
   }
 }
+
 }  // namespace aerotune

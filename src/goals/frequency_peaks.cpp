@@ -44,7 +44,6 @@ bool end_cell_may_peak(const std::vector<double>& ws, const std::vector<double>&
 
 // Per-thread scratch reused across calls: no allocation once sized.
 struct PeakScratch {
-  Eigen::VectorXcd grid_h;
   std::vector<std::vector<double>> sub_w, sub_v;  // per bound segment
   std::vector<Candidate> candidates;
   std::vector<double> window_w, window_v;
@@ -95,8 +94,7 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   const std::vector<double>* grid_bound =
       measure.profile ? &context.inverse_bound_on_grid(*measure.profile) : nullptr;
   PeakScratch& scratch_space = scratch();
-  Eigen::VectorXcd& grid_h = scratch_space.grid_h;
-  context.grid_values(measure.channel, model, grid_h);
+  const std::complex<double>* grid_h = context.grid_column(measure.channel, model);
 
   // Each bound segment's sub-grid: the grid points inside it and its
   // breakpoints where they fall inside the grid's range.
@@ -129,7 +127,7 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     for (auto it = first; it != grid.end() && *it < hi; ++it) {
       const int g = static_cast<int>(it - grid.begin());
       ws.push_back(*it);
-      vs.push_back(mag(grid_h(g) - measure.offset) *
+      vs.push_back(mag(grid_h[g] - measure.offset) *
                    (grid_bound ? (*grid_bound)[g] : measure.scale));
     }
     if (hi > grid.front() && hi < grid.back()) {

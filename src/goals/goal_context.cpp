@@ -277,24 +277,28 @@ void GoalContext::ensure_grid() {
   ++stats_.grid_sweeps;
 }
 
-std::complex<double> GoalContext::grid_value(int channel, int model, int k) {
+const std::complex<double>* GoalContext::grid_column(int channel, int model) {
   channels_.at(channel);
   ensure_grid();
   if (model < 0 || model >= architecture_.num_models()) {
     throw InputError(fmt::format("goal context: model index {} out of range", model));
   }
-  return grid_values_.at(k)(channel, model);
+  const auto column = static_cast<Eigen::Index>(channel) +
+                      static_cast<Eigen::Index>(model) * static_cast<Eigen::Index>(channels_.size());
+  return grid_values_.col(column).data();
+}
+
+std::complex<double> GoalContext::grid_value(int channel, int model, int k) {
+  const std::complex<double>* column = grid_column(channel, model);
+  if (k < 0 || k >= static_cast<int>(grid_.size())) {
+    throw InputError(fmt::format("goal context: grid index {} out of range", k));
+  }
+  return column[k];
 }
 
 void GoalContext::grid_values(int channel, int model, Eigen::VectorXcd& out) {
-  channels_.at(channel);
-  ensure_grid();
-  if (model < 0 || model >= architecture_.num_models()) {
-    throw InputError(fmt::format("goal context: model index {} out of range", model));
-  }
-  const int n = static_cast<int>(grid_.size());
-  out.resize(n);
-  for (int k = 0; k < n; ++k) out(k) = grid_values_[k](channel, model);
+  const std::complex<double>* column = grid_column(channel, model);
+  out = Eigen::Map<const Eigen::VectorXcd>(column, static_cast<Eigen::Index>(grid_.size()));
 }
 
 const std::vector<double>& GoalContext::inverse_bound_on_grid(const BoundProfile& profile) {

@@ -43,8 +43,7 @@ TEST(GridSweep, MatchesPointByPointBitForBit) {
   requests[2] = {{4, 0}, {5, 1}, {7, 3}, {4, 1}};
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.05, 0.5);
-  std::vector<Eigen::MatrixXcd> swept;
-  Eigen::MatrixXcd point;
+  Eigen::MatrixXcd swept, point;
   int compared = 0;
   // Six parameter sets: the first changes find the tuned blocks in the grid
   // cache, the later ones compute them at every lane. One set has a gain at
@@ -54,12 +53,19 @@ TEST(GridSweep, MatchesPointByPointBitForBit) {
     if (round == 4) arch.set_parameter(arch.tunable_parameters().front(), 0.0);
     for (const auto& request : requests) {
       fr.evaluate_entries_on_grid(request, swept);
-      ASSERT_EQ(swept.size(), grid.size());
+      const auto ne = static_cast<Eigen::Index>(request.size());
+      ASSERT_EQ(swept.rows(), static_cast<Eigen::Index>(grid.size()));
+      ASSERT_EQ(swept.cols(), ne * arch.num_models());
       for (std::size_t k = 0; k < grid.size(); ++k) {
         fr.evaluate_entries(static_cast<int>(k), request, point);
-        EXPECT_TRUE(same_bits(swept[k], point))
+        // Row k holds the point's entries model after model.
+        Eigen::MatrixXcd row(ne, arch.num_models());
+        for (int m = 0; m < arch.num_models(); ++m) {
+          row.col(m) = swept.row(static_cast<Eigen::Index>(k)).segment(m * ne, ne).transpose();
+        }
+        EXPECT_TRUE(same_bits(row, point))
             << "round " << round << ", " << request.size() << " entries, point " << k << ":\n"
-            << swept[k] << "\nagainst\n"
+            << row << "\nagainst\n"
             << point;
         EXPECT_GT(point.norm(), 0.0);
         ++compared;
@@ -72,7 +78,7 @@ TEST(GridSweep, MatchesPointByPointBitForBit) {
 TEST(GridSweep, RejectsAnEntryOutsideTheTransfer) {
   Architecture arch = testing::reference_architecture();
   ClosedLoopFrequencyResponse fr(arch, {"dlat"}, {"phi"}, {1.0, 2.0});
-  std::vector<Eigen::MatrixXcd> out;
+  Eigen::MatrixXcd out;
   EXPECT_THROW(fr.evaluate_entries_on_grid({{0, 1}}, out), InputError);
   EXPECT_THROW(fr.evaluate_entries_on_grid({{-1, 0}}, out), InputError);
 }

@@ -57,11 +57,12 @@ class ClosedLoopFrequencyResponse {
   // evaluate() to rounding. No allocation once `out` has its size.
   void evaluate_entries(int k, const std::vector<std::pair<int, int>>& entries,
                         Eigen::MatrixXcd& out);
-  // The same at every grid point: out[k] as evaluate_entries(k, entries,
-  // out[k]) gives it, bit for bit, for less: the controller program runs
-  // once for several points at a time.
+  // The same at every grid point, for less (the controller program runs
+  // once for several points at a time): out(k, e + m * entries.size()) is
+  // evaluate_entries(k, entries, .)(e, m), bit for bit; each entry of each
+  // model one column over the grid.
   void evaluate_entries_on_grid(const std::vector<std::pair<int, int>>& entries,
-                                std::vector<Eigen::MatrixXcd>& out);
+                                Eigen::MatrixXcd& out);
 
   // Value and derivatives with respect to architecture parameters `params`:
   // dout[m][j] = d out[m] / d params[j]. `k` a grid index, or use the _at form.

@@ -165,6 +165,9 @@ class GoalContext {
   std::complex<double> grid_value(int channel, int model, int k);
   // The same for every grid point at once: out(k) = grid_value(channel, model, k).
   void grid_values(int channel, int model, Eigen::VectorXcd& out);
+  // The same in place: a pointer to the grid's values, valid until the next
+  // parameter change or new channel.
+  const std::complex<double>* grid_column(int channel, int model);
   // 1 / B(w_k) (linear) at every grid point, B the profile's formula of the
   // segment the point lies in (a point on a breakpoint: the segment below).
   // Cached per distinct profile for the life of the context.
@@ -270,7 +273,7 @@ class GoalContext {
   // The channels' entries of the union transfer, (output, input) per
   // channel; the sweep evaluates only these.
   std::vector<std::pair<int, int>> grid_entries_;
-  std::vector<Eigen::MatrixXcd> grid_values_;  // [k](channel, model)
+  Eigen::MatrixXcd grid_values_;  // (k, channel + model * channels)
   std::vector<Architecture> model_architectures_;
   // Per model: its first single-channel evaluator, whose plant reduction
   // the model's later ones share (owned by its channel).
