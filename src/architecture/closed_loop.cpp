@@ -218,8 +218,9 @@ StateSpace Architecture::closed_loop(int model, const std::vector<std::string>& 
   Channels in_ch, out_ch;
   for (const auto& name : inputs) in_ch.push_back({name, ""});
   for (const auto& name : outputs) out_ch.push_back({name, ""});
-  return StateSpace(value.da, value.db, value.dc, value.dd, sample_time(), std::move(states),
-                    std::move(in_ch), std::move(out_ch));
+  return StateSpace(std::move(value.da), std::move(value.db), std::move(value.dc),
+                    std::move(value.dd), sample_time(), std::move(states), std::move(in_ch),
+                    std::move(out_ch));
 }
 
 }  // namespace aerotune
