@@ -440,24 +440,42 @@ void ClosedLoopFrequencyResponse::Impl::close_entries(
   }
 }
 
+namespace {
+int checked_model(const Architecture& architecture, int model) {
+  if (model < 0 || model >= architecture.num_models()) {
+    throw InputError(fmt::format("frequency response: model index {} out of range (the loop has {})",
+                                 model, architecture.num_models()));
+  }
+  return model;
+}
+}  // namespace
+
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
                                                          std::vector<std::string> inputs,
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s)
     : ClosedLoopFrequencyResponse(architecture, std::move(inputs), std::move(outputs),
-                                  std::move(grid_rad_s), nullptr) {}
+                                  std::move(grid_rad_s), nullptr, -1) {}
+
+ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
+                                                         int model, std::vector<std::string> inputs,
+                                                         std::vector<std::string> outputs,
+                                                         std::vector<double> grid_rad_s)
+    : ClosedLoopFrequencyResponse(architecture, std::move(inputs), std::move(outputs),
+                                  std::move(grid_rad_s), nullptr, checked_model(architecture, model)) {}
 
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(
     const ClosedLoopFrequencyResponse& plant_source, std::vector<std::string> inputs,
     std::vector<std::string> outputs)
     : ClosedLoopFrequencyResponse(*plant_source.impl_->arch, std::move(inputs), std::move(outputs),
-                                  plant_source.grid_, plant_source.impl_.get()) {}
+                                  plant_source.grid_, plant_source.impl_.get(),
+                                  plant_source.impl_->only_model) {}
 
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
                                                          std::vector<std::string> inputs,
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s,
-                                                         const Impl* plant_source)
+                                                         const Impl* plant_source, int only_model)
     : impl_(std::make_unique<Impl>()),
       inputs_(std::move(inputs)),
       outputs_(std::move(outputs)),
@@ -468,7 +486,8 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   im.nv = static_cast<int>(inputs_.size());
   im.ny = static_cast<int>(architecture.plant_output_signals().size());
   im.nu = static_cast<int>(architecture.plant_input_signals().size());
-  im.nm = architecture.num_models();
+  im.only_model = only_model;
+  im.nm = only_model >= 0 ? 1 : architecture.num_models();
   im.width = im.nv + im.ny;
   im.injection.assign(im.ns, -1);
   for (int k = 0; k < im.nv; ++k) {
@@ -497,9 +516,10 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   } else {
     auto plant_grid = std::make_shared<std::vector<std::vector<Eigen::MatrixXcd>>>(im.nm);
     for (int m = 0; m < im.nm; ++m) {
-      const StateSpace& full = architecture.plant(m).realization();
-      const auto& in_ch = architecture.plant_input_channels(m);
-      const auto& out_ch = architecture.plant_output_channels(m);
+      const int model = only_model >= 0 ? only_model : m;
+      const StateSpace& full = architecture.plant(model).realization();
+      const auto& in_ch = architecture.plant_input_channels(model);
+      const auto& out_ch = architecture.plant_output_channels(model);
       Eigen::MatrixXd b(full.num_states(), im.nu), c(im.ny, full.num_states()), dd(im.ny, im.nu);
       for (int i = 0; i < im.nu; ++i) b.col(i) = full.b().col(in_ch[i]);
       for (int j = 0; j < im.ny; ++j) {

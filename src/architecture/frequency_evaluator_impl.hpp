@@ -94,6 +94,7 @@ struct ClosedLoopFrequencyResponse::Impl {
   using RowMatrix = frequency_detail::RowMatrix;
   const Architecture* arch = nullptr;
   int ns = 0, nv = 0, ny = 0, nu = 0, nm = 0, width = 0;
+  int only_model = -1;  // the architecture's model that is model 0, or -1: all models
   std::vector<int> injection;  // source column injected at each signal, -1 none
   std::vector<int> measured;
   // The controller program: one step per used controller output port, in

@@ -201,26 +201,13 @@ GoalContext::GoalContext(const Architecture& architecture, const GoalContextOpti
   validate(options_);
   for (int m = 0; m < architecture.num_models(); ++m) {
     models_.push_back(std::make_unique<ModelCache>());
-    std::vector<std::unique_ptr<Block>> plant;
-    plant.push_back(architecture.plant(m).clone());
-    model_architectures_.emplace_back(architecture.diagram(), std::move(plant),
-                                      std::vector<std::string>{architecture.model_name(m)});
   }
   channel_plant_sources_.assign(architecture.num_models(), nullptr);
-  sync_model_architectures();
 }
 
 GoalContext::~GoalContext() = default;
 
-void GoalContext::prepare() {
-  ++version_;
-  sync_model_architectures();
-}
-
-void GoalContext::sync_model_architectures() {
-  const Eigen::VectorXd values = architecture_.parameter_values();
-  for (Architecture& copy : model_architectures_) copy.set_parameter_values(values);
-}
+void GoalContext::prepare() { ++version_; }
 
 // --- Frequency domain ------------------------------------------------------
 
@@ -338,7 +325,7 @@ ClosedLoopFrequencyResponse& GoalContext::channel_evaluator(int channel, int mod
   if (source != nullptr) {
     e = std::make_unique<ClosedLoopFrequencyResponse>(*source, std::move(in), std::move(out));
   } else {
-    e = std::make_unique<ClosedLoopFrequencyResponse>(model_architectures_[model], std::move(in),
+    e = std::make_unique<ClosedLoopFrequencyResponse>(architecture_, model, std::move(in),
                                                       std::move(out),
                                                       std::vector<double>{grid_.front()});
     source = e.get();

@@ -16,6 +16,7 @@
 
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
+#include "aerotune/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "architecture/frequency_derivative_check.hpp"
 #include "architecture/test_helpers.hpp"
@@ -142,6 +143,39 @@ TEST(FrequencyEvaluator, SharedPlantGridMatchesFreshEvaluator) {
   shared.evaluate_at(7.0, a);
   fresh.evaluate_at(7.0, b);
   for (int m = 0; m < arch.num_models(); ++m) EXPECT_EQ(a[m], b[m]);
+}
+
+// An evaluator of one model (the goals' single-channel ones) gives that
+// model's numbers of the all-models evaluator, values and derivatives, on
+// and off the grid, and so does one that takes its plant over.
+TEST(FrequencyEvaluator, OneModelMatchesThatModelOfAll) {
+  Architecture arch = testing::reference_architecture();
+  randomise(arch, 13);
+  ASSERT_GE(arch.num_models(), 2);
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 9);
+  ClosedLoopFrequencyResponse all(arch, kInputs, kOutputs, grid);
+  const std::vector<int> params = arch.tunable_parameters();
+  std::vector<Eigen::MatrixXcd> a, b;
+  std::vector<std::vector<Eigen::MatrixXcd>> da, db;
+  for (int m = 0; m < arch.num_models(); ++m) {
+    ClosedLoopFrequencyResponse source(arch, m, {"dlat"}, {"phi"}, grid);
+    ClosedLoopFrequencyResponse one(source, kInputs, kOutputs);
+    ASSERT_EQ(one.num_models(), 1);
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+      all.evaluate_with_derivatives(static_cast<int>(k), params, a, da);
+      one.evaluate_with_derivatives(static_cast<int>(k), params, b, db);
+      EXPECT_EQ(b[0], a[m]) << "model " << m << " w " << grid[k];
+      for (std::size_t j = 0; j < params.size(); ++j) EXPECT_EQ(db[0][j], da[m][j]);
+    }
+    all.evaluate_with_derivatives_at(3.3, params, a, da);
+    one.evaluate_with_derivatives_at(3.3, params, b, db);
+    EXPECT_EQ(b[0], a[m]) << "model " << m;
+    for (std::size_t j = 0; j < params.size(); ++j) EXPECT_EQ(db[0][j], da[m][j]);
+    EXPECT_GT(b[0].norm(), 0.0);
+  }
+  EXPECT_THROW(ClosedLoopFrequencyResponse(arch, arch.num_models(), {"dlat"}, {"phi"}, grid),
+               InputError);
+  EXPECT_THROW(ClosedLoopFrequencyResponse(arch, -1, {"dlat"}, {"phi"}, grid), InputError);
 }
 
 // Off grid, the plant's response is kept for the last few frequencies, so

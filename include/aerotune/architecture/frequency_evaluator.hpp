@@ -33,6 +33,12 @@ class ClosedLoopFrequencyResponse {
   // (0, pi / Ts).
   ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
                               std::vector<std::string> outputs, std::vector<double> grid_rad_s);
+  // One model only: the architecture's model `model` is this evaluator's
+  // model 0 (num_models() == 1), for the channels of one model. InputError
+  // for a model index out of range.
+  ClosedLoopFrequencyResponse(const Architecture& architecture, int model,
+                              std::vector<std::string> inputs, std::vector<std::string> outputs,
+                              std::vector<double> grid_rad_s);
   // Other channels of the same loop: the architecture and grid of
   // `plant_source`, whose plant responses on the grid (the plant is fixed
   // during a tune) are shared rather than computed again. `plant_source`
@@ -77,7 +83,7 @@ class ClosedLoopFrequencyResponse {
   struct Impl;
   ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
                               std::vector<std::string> outputs, std::vector<double> grid_rad_s,
-                              const Impl* plant_source);
+                              const Impl* plant_source, int only_model);
   std::unique_ptr<Impl> impl_;
   std::vector<std::string> inputs_, outputs_;
   std::vector<double> grid_;

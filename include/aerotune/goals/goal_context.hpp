@@ -8,9 +8,9 @@
 //   channels' inputs and outputs, once per parameter point, at first use
 //   (one union request costs about what one 4x4 request does: the
 //   controller blocks dominate). Refinement and gradients at other
-//   frequencies use a single-channel evaluator per (channel, model) on a
-//   one-plant copy of the architecture, about half the cost of evaluating
-//   every model and channel; their results are memoised per frequency.
+//   frequencies use a single-channel evaluator per (channel, model),
+//   restricted to that model, about half the cost of evaluating every
+//   model and channel; their results are memoised per frequency.
 // - Time domain: one closed-loop state space per model between the union of
 //   every goal's time-domain inputs and outputs, with its exact parameter
 //   derivatives; unit-step simulations of it; its eigen-decomposition.
@@ -174,8 +174,8 @@ class GoalContext {
   const std::vector<double>& inverse_bound_on_grid(const BoundProfile& profile);
   // At any frequency w (rad/s, in (0, Nyquist]; a grid frequency reads the
   // grid). Off the grid it evaluates only this channel of this model (a
-  // single-channel evaluator on a one-plant copy of the architecture), and
-  // memoises the last memo_size frequencies.
+  // single-channel evaluator restricted to the model), and memoises the
+  // last memo_size frequencies.
   std::complex<double> value_at(int channel, int model, double w_rad_s);
   // Value and derivatives wrt tunables() at w (same single-channel
   // evaluator), memoised for the last few frequencies.
@@ -231,7 +231,6 @@ class GoalContext {
   void ensure_union();
   void ensure_frequency_union();
   void ensure_grid();
-  void sync_model_architectures();
   ModelCache& model_cache(int model);
   void index_derivatives(ModelCache& cache);
   // Time-domain sparsity (see the file comment): A's nonzero pattern, the
@@ -274,7 +273,6 @@ class GoalContext {
   // channel; the sweep evaluates only these.
   std::vector<std::pair<int, int>> grid_entries_;
   Eigen::MatrixXcd grid_values_;  // (k, channel + model * channels)
-  std::vector<Architecture> model_architectures_;
   // Per model: its first single-channel evaluator, whose plant reduction
   // the model's later ones share (owned by its channel).
   std::vector<const ClosedLoopFrequencyResponse*> channel_plant_sources_;
