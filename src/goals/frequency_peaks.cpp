@@ -123,12 +123,22 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
       ws.push_back(lo);
       vs.push_back(value_at(s, lo));
     }
-    const auto first = std::upper_bound(grid.begin(), grid.end(), lo);
-    for (auto it = first; it != grid.end() && *it < hi; ++it) {
-      const int g = static_cast<int>(it - grid.begin());
-      ws.push_back(*it);
-      vs.push_back(mag(grid_h[g] - measure.offset) *
-                   (grid_bound ? (*grid_bound)[g] : measure.scale));
+    // The grid points in [lo, hi): their frequencies at once, their values
+    // in one plain loop (a bound or the scale).
+    const auto g0 = static_cast<std::size_t>(std::upper_bound(grid.begin(), grid.end(), lo) -
+                                             grid.begin());
+    const auto g1 = static_cast<std::size_t>(std::lower_bound(grid.begin() + g0, grid.end(), hi) -
+                                             grid.begin());
+    const std::size_t at = ws.size();
+    ws.insert(ws.end(), grid.begin() + g0, grid.begin() + g1);
+    vs.resize(at + (g1 - g0));
+    double* v = vs.data() + at;
+    const std::complex<double> offset = measure.offset;
+    if (grid_bound != nullptr) {
+      const double* bound = grid_bound->data();
+      for (std::size_t g = g0; g < g1; ++g) v[g - g0] = mag(grid_h[g] - offset) * bound[g];
+    } else {
+      for (std::size_t g = g0; g < g1; ++g) v[g - g0] = mag(grid_h[g] - offset) * measure.scale;
     }
     if (hi > grid.front() && hi < grid.back()) {
       ws.push_back(hi);
