@@ -222,7 +222,7 @@ struct ClosedLoopFrequencyResponse::Impl {
     std::vector<int> op_begin;
     std::vector<std::pair<int, int>> ops;
     std::vector<int> injection_entry;  // per step: the entry its injection adds 1 to, or -1
-    std::vector<int> step_of_input;    // per step input q: its step
+    std::vector<int> step_of_input;    // per step input q: its step, or -1 (a step left out)
     std::vector<double> re, im;        // signal values: [e * kLanes + l]
     // The step input coefficients the current chunk reads: per q, kLanes
     // values (in g_re/g_im for a stateless block, else in the fixed or

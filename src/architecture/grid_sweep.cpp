@@ -36,7 +36,8 @@ void ClosedLoopFrequencyResponse::Impl::prepare_sweep() {
   }
   sw.op_begin.assign(1, 0);
   sw.injection_entry.clear();
-  sw.step_of_input.assign(input_signal.size(), 0);
+  // -1: an input of a step compile() left out (its signal stays zero).
+  sw.step_of_input.assign(input_signal.size(), -1);
   for (std::size_t q = 0; q < steps.size(); ++q) {
     const Step& st = steps[q];
     const int inj = injection[st.signal];
@@ -47,10 +48,12 @@ void ClosedLoopFrequencyResponse::Impl::prepare_sweep() {
     }
   }
   for (std::size_t k = 0; k < input_signal.size(); ++k) {
-    const int in = input_signal[k];
-    const int s = steps[sw.step_of_input[k]].signal;
-    for (int e = col_begin[in]; e < col_begin[in + 1]; ++e) {
-      sw.ops.emplace_back(e, sw.entry_of[static_cast<std::size_t>(s) * width + cols[e]]);
+    if (sw.step_of_input[k] >= 0) {
+      const int in = input_signal[k];
+      const int s = steps[sw.step_of_input[k]].signal;
+      for (int e = col_begin[in]; e < col_begin[in + 1]; ++e) {
+        sw.ops.emplace_back(e, sw.entry_of[static_cast<std::size_t>(s) * width + cols[e]]);
+      }
     }
     sw.op_begin.push_back(static_cast<int>(sw.ops.size()));
   }
@@ -182,6 +185,7 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
   }
   const std::size_t chunk = static_cast<std::size_t>(k0 / kLanes);
   for (std::size_t q = 0; q < input_signal.size(); ++q) {
+    if (sw.step_of_input[q] < 0) continue;  // no step reads it
     const Step& st = steps[sw.step_of_input[q]];
     const Block& block = *blocks[st.block].block;
     if (sw.constant[st.block] != nullptr) {

@@ -75,6 +75,33 @@ TEST(GridSweep, MatchesPointByPointBitForBit) {
   EXPECT_EQ(compared, 6 * 3 * 37);
 }
 
+// Inputs at the analysis points only, as the goals' sweep has them: no
+// command is injected, so the command filters' steps are left out of the
+// program, and the sweep must skip their inputs.
+TEST(GridSweep, SkipsTheStepsNoInputReaches) {
+  Architecture arch = testing::reference_architecture();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.05, 0.5);
+  const std::vector<std::string> inputs = {"dlat", "dlon", "dped", "dcol"};
+  const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 20);
+  ClosedLoopFrequencyResponse fr(arch, inputs, inputs, grid);
+  const std::vector<std::pair<int, int>> request = {{0, 0}, {1, 1}, {2, 2}, {3, 3}, {0, 1}};
+  Eigen::MatrixXcd swept, point;
+  for (int round = 0; round < 4; ++round) {
+    for (int i : arch.tunable_parameters()) arch.set_parameter(i, u(rng));
+    fr.evaluate_entries_on_grid(request, swept);
+    const auto ne = static_cast<Eigen::Index>(request.size());
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+      fr.evaluate_entries(static_cast<int>(k), request, point);
+      for (int m = 0; m < arch.num_models(); ++m) {
+        EXPECT_TRUE(same_bits(swept.row(static_cast<Eigen::Index>(k)).segment(m * ne, ne).transpose(),
+                              point.col(m)))
+            << "round " << round << " point " << k << " model " << m;
+      }
+    }
+  }
+}
+
 TEST(GridSweep, RejectsAnEntryOutsideTheTransfer) {
   Architecture arch = testing::reference_architecture();
   ClosedLoopFrequencyResponse fr(arch, {"dlat"}, {"phi"}, {1.0, 2.0});
