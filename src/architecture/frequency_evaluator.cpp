@@ -162,7 +162,7 @@ ClosedLoopFrequencyResponse::Impl::GridBlockCache* ClosedLoopFrequencyResponse::
     int b) {
   const Block& block = *arch->diagram().blocks[b].block;
   GridBlockCache& cache = grid_cache[b];
-  if (cache.changes > kMaxChanges) return nullptr;
+  if (cache.changes > kMaxChanges || tuned[b]) return nullptr;
   if (cache.revision != block.revision()) {  // new values: start over, or give up on a tuned block
     if (cache.revision != 0) ++cache.changes;
     cache.revision = block.revision();
@@ -541,6 +541,10 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
   im.g.resize(nb);
   im.gp.assign(nb, nullptr);
   im.grid_cache.resize(nb);
+  // A block with a tunable parameter changes at every parameter point: it
+  // is never cached (filling its grid cache would be wasted).
+  im.tuned.assign(nb, 0);
+  for (int p : architecture.tunable_parameters()) im.tuned[architecture.parameter_ref(p).block] = 1;
   im.grid_size = grid_.size();
   im.compile();
   im.measured_input.assign(im.measured.size(), -1);

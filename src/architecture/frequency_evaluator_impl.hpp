@@ -147,8 +147,8 @@ struct ClosedLoopFrequencyResponse::Impl {
   std::vector<const Eigen::MatrixXcd*> gp;  // ... or its cached one on the grid: read this
   // Block responses on the grid, kept while the block's revision holds: most
   // controller blocks (filters, notches, sums, saturations) are fixed during
-  // a tune. A block whose response has changed more than kMaxChanges times
-  // is a tuned one and is no longer cached.
+  // a tune. A block with a tunable parameter, or whose response has changed
+  // more than kMaxChanges times, is a tuned one and is not cached.
   struct GridBlockCache {
     std::uint64_t revision = 0;  // of the responses held (0: none)
     int changes = 0;
@@ -156,6 +156,7 @@ struct ClosedLoopFrequencyResponse::Impl {
     std::vector<char> have;
   };
   static constexpr int kMaxChanges = 2;
+  std::vector<char> tuned;  // per block: has a tunable parameter (never cached)
   std::vector<GridBlockCache> grid_cache;
   std::size_t grid_size = 0;
   void block_responses(cd z, int k);
@@ -246,8 +247,10 @@ struct ClosedLoopFrequencyResponse::Impl {
     // last point), and the plant on it: [((m * ny + t) * nu + j) * padded_size + k].
     std::size_t padded_size = 0;
     std::vector<double> p_re, p_im;
-    // Per block: its constant response (a stateless block), or null.
+    // Per block: its constant response (a stateless block), or null; and
+    // whether its grid cache serves this chunk (a fixed block).
     std::vector<const Eigen::MatrixXcd*> constant;
+    std::vector<char> cached;
     // A tuned block's responses at the chunk's lanes (Block's lane layout).
     std::vector<std::vector<double>> tuned_re, tuned_im;
   } sweep;

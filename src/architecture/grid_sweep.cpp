@@ -104,6 +104,7 @@ void ClosedLoopFrequencyResponse::Impl::prepare_sweep() {
   }
   const int nb = static_cast<int>(arch->diagram().blocks.size());
   sw.constant.assign(nb, nullptr);
+  sw.cached.assign(nb, 0);
   sw.tuned_re.assign(nb, {});
   sw.tuned_im.assign(nb, {});
   sw.ready = true;
@@ -173,7 +174,8 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
   // block's computed at each lane.
   for (int b : active_blocks) {
     sw.constant[b] = blocks[b].block->constant_response();
-    if (sw.constant[b] != nullptr || grid_cache_of(b) != nullptr) continue;
+    sw.cached[b] = sw.constant[b] == nullptr && grid_cache_of(b) != nullptr;
+    if (sw.constant[b] != nullptr || sw.cached[b]) continue;
     const Block& block = *blocks[b].block;
     const std::size_t size = block.outputs().size() * block.inputs().size() * kLanes;
     if (sw.tuned_re[b].size() != size) {
@@ -199,7 +201,7 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
       sw.q_zero[q] = v == 0.0 ? 2 : 0;
       continue;
     }
-    if (grid_cache[st.block].changes <= kMaxChanges) {  // fixed: grid_cache_of held above
+    if (sw.cached[st.block]) {  // a fixed block
       if (sw.fixed_revision[q] != block.revision()) sweep_fixed_coefficients(grid, q);
       sw.q_re[q] = sw.fixed_re[q].data() + k0;
       sw.q_im[q] = sw.fixed_im[q].data() + k0;
