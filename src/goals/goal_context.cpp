@@ -180,6 +180,9 @@ struct GoalContext::ModelCache {
     double value;
   };
   std::vector<int> da_rows, da_cols;
+  // Any tunable's dC nonzero at (output r, state i): [r * n + i]; dB's at
+  // (state i, input q): [q * n + i].
+  std::vector<char> dc_nonzero, db_nonzero;
   std::vector<std::vector<DaEntry>> da_entries;  // per tunable
   Eigen::MatrixXd lambda_sub, x_sub, g_sub;      // scratch
   // Eigenvectors: A = Q H Q^T once per version (H upper Hessenberg), then
@@ -551,6 +554,21 @@ void GoalContext::index_derivatives(ModelCache& c) {
       e.sub_col = col_pos[e.col];
     }
   }
+  // Where any tunable's dC and dB are nonzero: the adjoint's state sets
+  // need only these patterns, not each derivative.
+  const Eigen::Index no = c.loop.system.num_outputs(), ni = c.loop.system.num_inputs();
+  c.dc_nonzero.assign(static_cast<std::size_t>(no) * n, 0);
+  c.db_nonzero.assign(static_cast<std::size_t>(n) * ni, 0);
+  for (const RealizationDerivative& der : d.derivatives) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index r = 0; r < no; ++r) {
+        if (der.dc(r, i) != 0.0) c.dc_nonzero[static_cast<std::size_t>(r) * n + i] = 1;
+      }
+      for (Eigen::Index q = 0; q < ni; ++q) {
+        if (der.db(i, q) != 0.0) c.db_nonzero[static_cast<std::size_t>(q) * n + i] = 1;
+      }
+    }
+  }
 }
 
 const ClosedLoopModel& GoalContext::closed_loop(int model, bool derivatives) {
@@ -666,11 +684,10 @@ bool GoalContext::cover_gradient(ModelCache& c, const ClosedLoopModel& loop, int
       if (c.observed_pos[e.row] >= 0) need(e.col);
     }
   }
-  for (const RealizationDerivative& d : loop.derivatives.derivatives) {
-    for (int row : rows) {
-      for (int i = 0; i < n; ++i) {
-        if (d.dc(row, i) != 0.0) need(i);
-      }
+  for (int row : rows) {
+    const char* nonzero = c.dc_nonzero.data() + static_cast<std::size_t>(row) * n;
+    for (int i = 0; i < n; ++i) {
+      if (nonzero[i]) need(i);
     }
   }
   if (widened) select_simulated(c, loop.system, input);
@@ -742,10 +759,10 @@ void GoalContext::restrict_adjoint(ModelCache& c, const ClosedLoopModel& loop, i
     for (const auto& e : c.da_entries[j]) {
       if (c.in_x[e.col]) c.mark[e.row] = 1;
     }
-    const auto db = loop.derivatives.derivatives[j].db.col(input);
-    for (int i = 0; i < n; ++i) {
-      if (db(i) != 0.0) c.mark[i] = 1;
-    }
+  }
+  const char* db_nonzero = c.db_nonzero.data() + static_cast<std::size_t>(input) * n;
+  for (int i = 0; i < n; ++i) {
+    if (db_nonzero[i]) c.mark[i] = 1;
   }
   close_set(c.from, c.mark, c.stack, c.candidates);
   std::size_t kept = 0;
