@@ -655,6 +655,10 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
   // then each model's closure derivative from its kept factorisation.
   for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
   for (std::size_t j = 0; j < params.size(); ++j) {
+    if (im.reaches_nothing(params[j])) {
+      for (int m = 0; m < im.nm; ++m) im.zero_derivative(dout[m][j]);
+      continue;
+    }
     im.derivative_pass(z, params[j]);
     for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_grid)[m][k], dout[m][j]);
   }
@@ -669,6 +673,10 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives_at(
   dout.resize(im.nm);
   for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
   for (std::size_t j = 0; j < params.size(); ++j) {
+    if (im.reaches_nothing(params[j])) {
+      for (int m = 0; m < im.nm; ++m) im.zero_derivative(dout[m][j]);
+      continue;
+    }
     im.derivative_pass(z, params[j]);
     for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_at)[m], dout[m][j]);
   }
