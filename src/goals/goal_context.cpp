@@ -560,12 +560,18 @@ void GoalContext::index_derivatives(ModelCache& c) {
   c.dc_nonzero.assign(static_cast<std::size_t>(no) * n, 0);
   c.db_nonzero.assign(static_cast<std::size_t>(n) * ni, 0);
   for (const RealizationDerivative& der : d.derivatives) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index i = 0; i < n; ++i) {  // dC's columns, mostly zero
+      const double* col = der.dc.data() + i * no;
+      if (all_zero(col, static_cast<int>(no))) continue;
       for (Eigen::Index r = 0; r < no; ++r) {
-        if (der.dc(r, i) != 0.0) c.dc_nonzero[static_cast<std::size_t>(r) * n + i] = 1;
+        if (col[r] != 0.0) c.dc_nonzero[static_cast<std::size_t>(r) * n + i] = 1;
       }
-      for (Eigen::Index q = 0; q < ni; ++q) {
-        if (der.db(i, q) != 0.0) c.db_nonzero[static_cast<std::size_t>(q) * n + i] = 1;
+    }
+    for (Eigen::Index q = 0; q < ni; ++q) {
+      const double* col = der.db.data() + q * n;
+      if (all_zero(col, n)) continue;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (col[i] != 0.0) c.db_nonzero[static_cast<std::size_t>(q) * n + i] = 1;
       }
     }
   }
