@@ -148,7 +148,7 @@ AEROTUNE_CLONE_INLINE void factor_lanes(int size, double* ar, double* ai, double
           const std::size_t ij = at(i, j) + g, kj = at(k, j) + g;
           const Complex4 x = load(ar + ij, ai + ij);
           const Complex4 t = mul(l, load(ar + kj, ai + kj));
-          store(ar + ij, ai + ij, select(update, Complex4{x.re - t.re, x.im - t.im}, x));
+          store(ar + ij, ai + ij, select(update, sub(x, t), x));
         }
       }
     }
@@ -182,7 +182,7 @@ AEROTUNE_CLONE_INLINE void solve_lanes(int size, const double* ar, const double*
       Complex4 sum = x[i];
       for (int j = 0; j < i; ++j) {
         const Complex4 t = mul(load(ar + at(i, j) + g, ai + at(i, j) + g), x[j]);
-        sum = {sum.re - t.re, sum.im - t.im};
+        sum = sub(sum, t);
       }
       x[i] = sum;
     }
@@ -190,7 +190,7 @@ AEROTUNE_CLONE_INLINE void solve_lanes(int size, const double* ar, const double*
       Complex4 sum = x[i];
       for (int j = i + 1; j < n; ++j) {
         const Complex4 t = mul(load(ar + at(i, j) + g, ai + at(i, j) + g), x[j]);
-        sum = {sum.re - t.re, sum.im - t.im};
+        sum = sub(sum, t);
       }
       const std::size_t d = static_cast<std::size_t>(i) * kLanes + g;
       x[i] = mul(sum, load(inverse_re + d, inverse_im + d));

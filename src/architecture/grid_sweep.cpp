@@ -118,8 +118,7 @@ AEROTUNE_CLONE_INLINE void multiply_add_lanes(const double* gr, const double* gi
   using namespace lanes;
   for (int g = 0; g < closure_lu::kLanes; g += 4) {
     const Complex4 t = mul(load(gr + g, gi + g), load(sr + g, si + g));
-    const Complex4 d = load(dr + g, di + g);
-    store(dr + g, di + g, Complex4{d.re + t.re, d.im + t.im});
+    store(dr + g, di + g, add(load(dr + g, di + g), t));
   }
 }
 

@@ -365,8 +365,6 @@ AEROTUNE_VECTOR_CLONES void small_response_lanes(const Eigen::MatrixXd& a, const
                                                  double* re, double* im) {
   using namespace lanes;
   const Eigen::Index n = a.rows(), m = b.cols(), p = c.rows();
-  const auto scale = [](double r, const Complex4& z) { return Complex4{splat(r) * z.re, splat(r) * z.im}; };
-  const auto add = [](const Complex4& x, const Complex4& y) { return Complex4{x.re + y.re, x.im + y.im}; };
   const Complex4 zero{splat(0.0), splat(0.0)};
   for (int g = 0; g < count; g += 4) {
     const Complex4 z = load(z_re + g, z_im + g);

@@ -110,6 +110,17 @@ AEROTUNE_LANES void store(double* re, double* im, const Complex4& z) {
   store(re, z.re);
   store(im, z.im);
 }
+// std::complex's + and -, part by part.
+AEROTUNE_LANES Complex4 add(const Complex4& a, const Complex4& b) {
+  return {a.re + b.re, a.im + b.im};
+}
+AEROTUNE_LANES Complex4 sub(const Complex4& a, const Complex4& b) {
+  return {a.re - b.re, a.im - b.im};
+}
+// r z for a real r: both parts scaled (std::complex's double * complex).
+AEROTUNE_LANES Complex4 scale(double r, const Complex4& z) {
+  return {splat(r) * z.re, splat(r) * z.im};
+}
 // complex_mul's formula.
 AEROTUNE_LANES Complex4 mul(const Complex4& a, const Complex4& b) {
   return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re};
