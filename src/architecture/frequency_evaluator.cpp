@@ -573,9 +573,6 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(ClosedLoopFrequencyResp
 
 int ClosedLoopFrequencyResponse::num_models() const { return impl_->nm; }
 
-namespace {
-cd z_of(double w, double ts) { return std::polar(1.0, w * ts); }
-}  // namespace
 
 // Checks a request's entries and sets entry_x_cols to the columns of X they
 // read (an output that sees no plant reads none).
@@ -602,7 +599,7 @@ void ClosedLoopFrequencyResponse::Impl::select_entries(
 
 void ClosedLoopFrequencyResponse::evaluate(int k, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
-  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
+  im.controller_pass(frequency_detail::z_of(grid_.at(k), im.arch->sample_time()), k);
   out.resize(im.nm);
   for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
 }
@@ -612,7 +609,7 @@ void ClosedLoopFrequencyResponse::evaluate_entries(int k,
                                                    Eigen::MatrixXcd& out) {
   Impl& im = *impl_;
   im.select_entries(entries);
-  im.controller_pass(z_of(grid_.at(k), im.arch->sample_time()), k);
+  im.controller_pass(frequency_detail::z_of(grid_.at(k), im.arch->sample_time()), k);
   out.resize(static_cast<Eigen::Index>(entries.size()), im.nm);
   for (int m = 0; m < im.nm; ++m) im.close_entries(m, (*im.plant_grid)[m][k], entries, out);
 }
@@ -633,7 +630,7 @@ void ClosedLoopFrequencyResponse::Impl::plant_at_w(double w) {
 
 void ClosedLoopFrequencyResponse::evaluate_at(double w, std::vector<Eigen::MatrixXcd>& out) {
   Impl& im = *impl_;
-  im.controller_pass(z_of(w, im.arch->sample_time()), -1);
+  im.controller_pass(frequency_detail::z_of(w, im.arch->sample_time()), -1);
   out.resize(im.nm);
   // Outputs that see no plant (a controller block's own response) need no
   // plant response: at an off-grid point that is most of the cost.
@@ -646,7 +643,7 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
     int k, const std::vector<int>& params, std::vector<Eigen::MatrixXcd>& out,
     std::vector<std::vector<Eigen::MatrixXcd>>& dout) {
   Impl& im = *impl_;
-  const cd z = z_of(grid_.at(k), im.arch->sample_time());
+  const cd z = frequency_detail::z_of(grid_.at(k), im.arch->sample_time());
   im.controller_pass(z, k);
   out.resize(im.nm);
   dout.resize(im.nm);
@@ -669,7 +666,7 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives_at(
     std::vector<std::vector<Eigen::MatrixXcd>>& dout) {
   Impl& im = *impl_;
   evaluate_at(w, out);  // fills plant_at and the value rows
-  const cd z = z_of(w, im.arch->sample_time());
+  const cd z = frequency_detail::z_of(w, im.arch->sample_time());
   dout.resize(im.nm);
   for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
   for (std::size_t j = 0; j < params.size(); ++j) {

@@ -23,6 +23,10 @@ using cd = std::complex<double>;
 // that the row operations of the sweep run over contiguous memory.
 using RowMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// The point z = e^{j w Ts} of frequency w (rad/s): every path evaluates the
+// blocks at the same z, so that they agree to the bit.
+inline cd z_of(double w, double ts) { return std::polar(1.0, w * ts); }
+
 // The closure's LU (closure_lu) with its storage.
 class SmallLu {
  public:
@@ -270,6 +274,14 @@ struct ClosedLoopFrequencyResponse::Impl {
   void sweep_solve();
   void sweep_entries(int m, int l, int k, const std::vector<std::pair<int, int>>& entries,
                      Eigen::MatrixXcd& out);
+  // Whether none, some or all of kLanes coefficients are zero (0, 1, 2).
+  static char zero_kind(const double* re, const double* im) {
+    int zeros = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      if (re[l] == 0.0 && im[l] == 0.0) ++zeros;
+    }
+    return zeros == 0 ? 0 : (zeros == kLanes ? 2 : 1);
+  }
   cd sweep_value(int s, int c, int l) const {
     const int e = sweep.entry_of[static_cast<std::size_t>(s) * width + c];
     if (e < 0) return cd(0.0);

@@ -138,18 +138,14 @@ void ClosedLoopFrequencyResponse::Impl::sweep_fixed_coefficients(const std::vect
   im.resize(sw.padded_size);
   for (std::size_t k = 0; k < sw.padded_size; ++k) {
     const std::size_t at = std::min(k, grid_size - 1);
-    const cd v = (*cached_response(st.block, std::polar(1.0, grid[at] * ts), static_cast<int>(at)))(
-        st.port, input_port[q]);
+    const cd v = (*cached_response(st.block, frequency_detail::z_of(grid[at], ts),
+                                   static_cast<int>(at)))(st.port, input_port[q]);
     re[k] = v.real();
     im[k] = v.imag();
   }
-  sw.fixed_zero[q].assign(chunks, 0);
+  sw.fixed_zero[q].resize(chunks);
   for (std::size_t c = 0; c < chunks; ++c) {
-    int zeros = 0;
-    for (int l = 0; l < kLanes; ++l) {
-      if (re[c * kLanes + l] == 0.0 && im[c * kLanes + l] == 0.0) ++zeros;
-    }
-    sw.fixed_zero[q][c] = zeros == 0 ? 0 : (zeros == kLanes ? 2 : 1);
+    sw.fixed_zero[q][c] = zero_kind(re.data() + c * kLanes, im.data() + c * kLanes);
   }
   sw.fixed_revision[q] = arch->diagram().blocks[st.block].block->revision();
 }
@@ -164,7 +160,7 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
   for (int l = 0; l < kLanes; ++l) {
     // Lanes past the grid's end repeat its last point (and are not read).
     const std::size_t k = std::min(static_cast<std::size_t>(k0 + l), nk - 1);
-    const cd z = std::polar(1.0, grid[k] * ts);
+    const cd z = frequency_detail::z_of(grid[k], ts);
     z_re[l] = z.real();
     z_im[l] = z.imag();
   }
@@ -214,11 +210,7 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
     const double* gi = sw.tuned_im[st.block].data() + at;
     sw.q_re[q] = gr;
     sw.q_im[q] = gi;
-    int zeros = 0;
-    for (int l = 0; l < kLanes; ++l) {
-      if (gr[l] == 0.0 && gi[l] == 0.0) ++zeros;
-    }
-    sw.q_zero[q] = zeros == 0 ? 0 : (zeros == kLanes ? 2 : 1);
+    sw.q_zero[q] = zero_kind(gr, gi);
   }
   double* re = sw.re.data();
   double* im = sw.im.data();
