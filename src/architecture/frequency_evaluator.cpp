@@ -259,6 +259,31 @@ void ClosedLoopFrequencyResponse::Impl::derivative_pass(cd z, int param) {
   dirty = &todo;
 }
 
+// dout[m][j] = d out[m] / d params[j] at z (grid point k, or -1 off the
+// grid: plant_at), after the value pass and close() of every model. The
+// derivative rows do not depend on the model: one pass per parameter, then
+// each model's closure derivative from its kept factorisation. A parameter
+// whose block no step depends on (a feedforward gain, seen from a loop's
+// own channel) moves no requested output: it gets the zero the pass would
+// give, without the pass.
+void ClosedLoopFrequencyResponse::Impl::derivatives(
+    cd z, int k, const std::vector<int>& params, std::vector<std::vector<Eigen::MatrixXcd>>& dout) {
+  dout.resize(nm);
+  for (int m = 0; m < nm; ++m) dout[m].resize(params.size());
+  for (std::size_t j = 0; j < params.size(); ++j) {
+    if (affected[arch->parameter_ref(params[j]).block].empty()) {
+      for (int m = 0; m < nm; ++m) {
+        dout[m][j].setZero(static_cast<Eigen::Index>(measured.size()), nv);
+      }
+      continue;
+    }
+    derivative_pass(z, params[j]);
+    for (int m = 0; m < nm; ++m) {
+      close_derivative(m, k >= 0 ? (*plant_grid)[m][k] : (*plant_at)[m], dout[m][j]);
+    }
+  }
+}
+
 // M = I - U_y P for one model, its factorisation and the columns `x_cols`
 // of X = M^-1 U_v. Plain loops over the rows' patterns: Eigen's product
 // dispatch costs more than the arithmetic at these sizes.
@@ -646,19 +671,8 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives(
   const cd z = frequency_detail::z_of(grid_.at(k), im.arch->sample_time());
   im.controller_pass(z, k);
   out.resize(im.nm);
-  dout.resize(im.nm);
-  for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
-  // Derivative rows do not depend on the model: one pass per parameter,
-  // then each model's closure derivative from its kept factorisation.
   for (int m = 0; m < im.nm; ++m) im.close(m, (*im.plant_grid)[m][k], out[m]);
-  for (std::size_t j = 0; j < params.size(); ++j) {
-    if (im.reaches_nothing(params[j])) {
-      for (int m = 0; m < im.nm; ++m) im.zero_derivative(dout[m][j]);
-      continue;
-    }
-    im.derivative_pass(z, params[j]);
-    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_grid)[m][k], dout[m][j]);
-  }
+  im.derivatives(z, k, params, dout);
 }
 
 void ClosedLoopFrequencyResponse::evaluate_with_derivatives_at(
@@ -666,17 +680,7 @@ void ClosedLoopFrequencyResponse::evaluate_with_derivatives_at(
     std::vector<std::vector<Eigen::MatrixXcd>>& dout) {
   Impl& im = *impl_;
   evaluate_at(w, out);  // fills plant_at and the value rows
-  const cd z = frequency_detail::z_of(w, im.arch->sample_time());
-  dout.resize(im.nm);
-  for (int m = 0; m < im.nm; ++m) dout[m].resize(params.size());
-  for (std::size_t j = 0; j < params.size(); ++j) {
-    if (im.reaches_nothing(params[j])) {
-      for (int m = 0; m < im.nm; ++m) im.zero_derivative(dout[m][j]);
-      continue;
-    }
-    im.derivative_pass(z, params[j]);
-    for (int m = 0; m < im.nm; ++m) im.close_derivative(m, (*im.plant_at)[m], dout[m][j]);
-  }
+  im.derivatives(frequency_detail::z_of(w, im.arch->sample_time()), -1, params, dout);
 }
 
 }  // namespace aerotune

@@ -191,15 +191,8 @@ struct ClosedLoopFrequencyResponse::Impl {
   void compile();
   void controller_pass(cd z, int k);  // k: grid index, or -1 off the grid
   void derivative_pass(cd z, int param);
-  // A parameter whose block no step depends on (a feedforward gain, seen
-  // from a loop's own channel) moves no requested output: its derivative
-  // is zero, as the pass would give it, without the pass.
-  bool reaches_nothing(int param) const {
-    return affected[arch->parameter_ref(param).block].empty();
-  }
-  void zero_derivative(Eigen::MatrixXcd& dout) const {
-    dout.setZero(static_cast<Eigen::Index>(measured.size()), nv);
-  }
+  void derivatives(cd z, int k, const std::vector<int>& params,
+                   std::vector<std::vector<Eigen::MatrixXcd>>& dout);
   void factor(int m, const Eigen::MatrixXcd& p, const int* x_cols, int num_x_cols);
   void close(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& out);
   void close_derivative(int m, const Eigen::MatrixXcd& p, Eigen::MatrixXcd& dout);
