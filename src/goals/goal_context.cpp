@@ -514,6 +514,20 @@ bool all_zero(const double* x, int n) {
   return bits == 0;
 }
 
+// f(i, j, m(i, j)) for every nonzero of m, column by column; the derivative
+// matrices are mostly zero columns, which the vectorised test skips.
+template <typename F>
+void for_each_nonzero(const Eigen::MatrixXd& m, F f) {
+  const auto rows = static_cast<int>(m.rows());
+  for (int j = 0; j < static_cast<int>(m.cols()); ++j) {
+    const double* col = m.data() + static_cast<std::size_t>(j) * rows;
+    if (all_zero(col, rows)) continue;
+    for (int i = 0; i < rows; ++i) {
+      if (col[i] != 0.0) f(i, j, col[i]);
+    }
+  }
+}
+
 }  // namespace
 
 void GoalContext::index_derivatives(ModelCache& c) {
@@ -522,19 +536,12 @@ void GoalContext::index_derivatives(ModelCache& c) {
   std::vector<int> row_pos(n, -1), col_pos(n, -1);
   c.da_entries.resize(d.derivatives.size());
   for (std::size_t p = 0; p < d.derivatives.size(); ++p) {
-    const double* da = d.derivatives[p].da.data();  // column-major n x n
     auto& list = c.da_entries[p];
     list.clear();
-    for (int j = 0; j < n; ++j) {
-      const double* col = da + static_cast<std::size_t>(j) * n;
-      if (all_zero(col, n)) continue;  // most columns: dA has ~10 entries of n^2
-      for (int i = 0; i < n; ++i) {
-        const double v = col[i];
-        if (v == 0.0) continue;
-        list.push_back({i, j, 0, 0, v});
-        row_pos[i] = col_pos[j] = 0;
-      }
-    }
+    for_each_nonzero(d.derivatives[p].da, [&](int i, int j, double v) {  // ~10 entries of n^2
+      list.push_back({i, j, 0, 0, v});
+      row_pos[i] = col_pos[j] = 0;
+    });
   }
   c.da_rows.clear();
   c.da_cols.clear();
@@ -560,20 +567,12 @@ void GoalContext::index_derivatives(ModelCache& c) {
   c.dc_nonzero.assign(static_cast<std::size_t>(no) * n, 0);
   c.db_nonzero.assign(static_cast<std::size_t>(n) * ni, 0);
   for (const RealizationDerivative& der : d.derivatives) {
-    for (Eigen::Index i = 0; i < n; ++i) {  // dC's columns, mostly zero
-      const double* col = der.dc.data() + i * no;
-      if (all_zero(col, static_cast<int>(no))) continue;
-      for (Eigen::Index r = 0; r < no; ++r) {
-        if (col[r] != 0.0) c.dc_nonzero[static_cast<std::size_t>(r) * n + i] = 1;
-      }
-    }
-    for (Eigen::Index q = 0; q < ni; ++q) {
-      const double* col = der.db.data() + q * n;
-      if (all_zero(col, n)) continue;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        if (col[i] != 0.0) c.db_nonzero[static_cast<std::size_t>(q) * n + i] = 1;
-      }
-    }
+    for_each_nonzero(der.dc, [&](int r, int i, double) {
+      c.dc_nonzero[static_cast<std::size_t>(r) * n + i] = 1;
+    });
+    for_each_nonzero(der.db, [&](int i, int q, double) {
+      c.db_nonzero[static_cast<std::size_t>(q) * n + i] = 1;
+    });
   }
 }
 
