@@ -32,27 +32,15 @@ void randomise(Architecture& arch, unsigned seed) {
   for (int i : arch.tunable_parameters()) arch.set_parameter(i, u01(rng));
 }
 
-// Outputs of every kind: plant outputs, plant inputs (X itself), inner
-// controller signals that see the plant, and feedforward signals that see
-// only their command (R_my = 0: no closure).
-const std::vector<std::string> kInputs = {"roll.cmd", "pitch.cmd", "yaw.cmd", "heave.cmd",
-                                          "dlat",     "dlon",      "phi",     "hdot"};
-const std::vector<std::string> kOutputs = {"phi",       "q",          "dlat",      "dcol",
-                                           "roll.u_ff", "pitch.u_ff", "yaw.e_rate", "heave.u_ff"};
+const std::vector<std::string>& kInputs = testing::mixed_inputs();
+const std::vector<std::string>& kOutputs = testing::mixed_outputs();
 
 TEST(FrequencyEvaluator, EntriesMatchFullEvaluation) {
   Architecture arch = testing::reference_architecture();
   randomise(arch, 21);
   const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 23);
   ClosedLoopFrequencyResponse fr(arch, kInputs, kOutputs, grid);
-  // Requests of each shape: all entries; a few scattered ones (most columns
-  // of X unused); only feedforward outputs (no column of X at all).
-  std::vector<std::vector<std::pair<int, int>>> requests(3);
-  for (int o = 0; o < fr.num_outputs(); ++o) {
-    for (int i = 0; i < fr.num_inputs(); ++i) requests[0].emplace_back(o, i);
-  }
-  requests[1] = {{0, 0}, {5, 1}, {2, 4}, {3, 3}, {7, 3}, {6, 2}, {0, 0}, {4, 6}};
-  requests[2] = {{4, 0}, {5, 1}, {7, 3}, {4, 1}};
+  const auto requests = testing::mixed_entry_requests();
   std::vector<Eigen::MatrixXcd> full;
   std::vector<Eigen::MatrixXcd> values(requests.size());
   int compared = 0;

@@ -26,21 +26,10 @@ bool same_bits(const Eigen::MatrixXcd& a, const Eigen::MatrixXcd& b) {
 
 TEST(GridSweep, MatchesPointByPointBitForBit) {
   Architecture arch = testing::reference_architecture();
-  const std::vector<std::string> inputs = {"roll.cmd", "pitch.cmd", "yaw.cmd", "heave.cmd",
-                                           "dlat",     "dlon",      "phi",     "hdot"};
-  const std::vector<std::string> outputs = {"phi",       "q",          "dlat",       "dcol",
-                                            "roll.u_ff", "pitch.u_ff", "yaw.e_rate", "heave.u_ff"};
   // Two whole lane groups and a partial one.
   const std::vector<double> grid = logspace(0.05, 0.45 * 2 * M_PI / kTs, 37);
-  ClosedLoopFrequencyResponse fr(arch, inputs, outputs, grid);
-  // Every entry; scattered ones (most columns of X unused); feedforward
-  // outputs only (no closure at all).
-  std::vector<std::vector<std::pair<int, int>>> requests(3);
-  for (int o = 0; o < fr.num_outputs(); ++o) {
-    for (int i = 0; i < fr.num_inputs(); ++i) requests[0].emplace_back(o, i);
-  }
-  requests[1] = {{0, 0}, {5, 1}, {2, 4}, {3, 3}, {7, 3}, {6, 2}, {0, 0}, {4, 6}};
-  requests[2] = {{4, 0}, {5, 1}, {7, 3}, {4, 1}};
+  ClosedLoopFrequencyResponse fr(arch, testing::mixed_inputs(), testing::mixed_outputs(), grid);
+  const auto requests = testing::mixed_entry_requests();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.05, 0.5);
   Eigen::MatrixXcd swept, point;
