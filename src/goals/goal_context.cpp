@@ -286,11 +286,6 @@ std::complex<double> GoalContext::grid_value(int channel, int model, int k) {
   return column[k];
 }
 
-void GoalContext::grid_values(int channel, int model, Eigen::VectorXcd& out) {
-  const std::complex<double>* column = grid_column(channel, model);
-  out = Eigen::Map<const Eigen::VectorXcd>(column, static_cast<Eigen::Index>(grid_.size()));
-}
-
 const std::vector<double>& GoalContext::inverse_bound_on_grid(const BoundProfile& profile) {
   const auto same = [&](const GridBound& g) {
     if (g.points.size() != profile.points().size()) return false;

@@ -163,10 +163,9 @@ class GoalContext {
   // union of the channels' inputs and outputs: the controller blocks are
   // evaluated once per grid point for all channels and models).
   std::complex<double> grid_value(int channel, int model, int k);
-  // The same for every grid point at once: out(k) = grid_value(channel, model, k).
-  void grid_values(int channel, int model, Eigen::VectorXcd& out);
-  // The same in place: a pointer to the grid's values, valid until the next
-  // parameter change or new channel.
+  // The same for every grid point at once, in place: column[k] =
+  // grid_value(channel, model, k), valid until the next parameter change or
+  // new channel.
   const std::complex<double>* grid_column(int channel, int model);
   // 1 / B(w_k) (linear) at every grid point, B the profile's formula of the
   // segment the point lies in (a point on a breakpoint: the segment below).
