@@ -34,7 +34,9 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 include(cmake/AerotuneModule.cmake)
 
 # One static library per module under src/; a module links only the layers below it.
-aerotune_module(lti DEPS fmt::fmt)
+aerotune_module(core)
+aerotune_module(kernels)
+aerotune_module(lti DEPS aerotune_core aerotune_kernels fmt::fmt)
 aerotune_module(blocks DEPS aerotune_lti fmt::fmt)
 aerotune_module(architecture DEPS aerotune_blocks fmt::fmt)
 aerotune_module(goals DEPS aerotune_architecture fmt::fmt)

@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+aerotune_test(kernels DEPS aerotune_kernels)
 aerotune_test(lti DEPS aerotune_lti nlohmann_json::nlohmann_json)
 aerotune_test(spec DEPS aerotune_spec)
 aerotune_test(blocks DEPS aerotune_blocks)

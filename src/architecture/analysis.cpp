@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 
 namespace aerotune {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <unordered_map>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "architecture/structure.hpp"
 
 namespace aerotune {

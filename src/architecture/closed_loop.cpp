@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "aerotune/architecture/architecture.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aerotune/error.hpp"
-#include "aerotune/lti/complex_arithmetic.hpp"
+#include "aerotune/core/error.hpp"
+#include "kernels/complex_arithmetic.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "architecture/closure_lu.hpp"
+#include "kernels/small_lu.hpp"
 #include "architecture/frequency_evaluator_impl.hpp"
-#include "lti/instruction_sets.hpp"
+#include "kernels/instruction_sets.hpp"
 
 namespace aerotune {
 
@@ -18,8 +18,7 @@ using cd = std::complex<double>;
 
 namespace {
 
-using closure_lu::lu_factor;
-using closure_lu::lu_solve;
+using kernels::complex_mul;
 
 // Row i of M = I - U_y P (column-major, leading dimension nu): the row's
 // y columns [y0, y1) of r against the rows of P (pp[t + j ny] = P(t, j)).

@@ -12,7 +12,7 @@
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "architecture/closure_lu.hpp"
+#include "kernels/small_lu.hpp"
 
 namespace aerotune {
 
@@ -26,70 +26,6 @@ using RowMatrix = Eigen::Matrix<cd, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 // The point z = e^{j w Ts} of frequency w (rad/s): every path evaluates the
 // blocks at the same z, so that they agree to the bit.
 inline cd z_of(double w, double ts) { return std::polar(1.0, w * ts); }
-
-// The closure's LU (closure_lu) with its storage.
-class SmallLu {
- public:
-  // The n x n matrix to factor, written in place by the caller (column-major).
-  cd* matrix(Eigen::Index n) {
-    if (lu_.rows() != n) {
-      lu_.resize(n, n);
-      perm_.resize(static_cast<std::size_t>(n));
-      inverse_diagonal_.resize(n);
-    }
-    return lu_.data();
-  }
-  // Factors matrix() in place.
-  void factor() {
-    const Eigen::Index n = lu_.rows();
-    cd* a = lu_.data();
-    switch (n) {
-      case 1: closure_lu::lu_factor<1>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 2: closure_lu::lu_factor<2>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 3: closure_lu::lu_factor<3>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      case 4: closure_lu::lu_factor<4>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-      default: closure_lu::lu_factor<0>(a, n, perm_.data(), inverse_diagonal_.data()); break;
-    }
-  }
-  // Columns `cols[0..ncols)` of x = M^-1 rhs (x sized n x rhs.cols() once;
-  // the other columns are left as they were).
-  void solve_columns(const Eigen::MatrixXcd& rhs, const int* cols, int ncols,
-                     Eigen::MatrixXcd& x) const {
-    const Eigen::Index n = lu_.rows();
-    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
-    if (n == 4) {  // two columns per AVX register where the processor has it
-      closure_lu::solve4_columns(lu_.data(), perm_.data(), inverse_diagonal_.data(), rhs.data(),
-                                 rhs.outerStride(), cols, ncols, x.data(), x.outerStride());
-      return;
-    }
-    for (int q = 0; q < ncols; ++q) solve_column(rhs.col(cols[q]).data(), x.col(cols[q]).data());
-  }
-  // x = M^-1 rhs for every column.
-  void solve(const Eigen::MatrixXcd& rhs, Eigen::MatrixXcd& x) const {
-    const Eigen::Index n = lu_.rows();
-    if (x.rows() != n || x.cols() != rhs.cols()) x.resize(n, rhs.cols());
-    for (Eigen::Index c = 0; c < rhs.cols(); ++c) solve_column(rhs.col(c).data(), x.col(c).data());
-  }
-
- private:
-  void solve_column(const cd* b, cd* x) const {
-    const Eigen::Index n = lu_.rows();
-    const cd* a = lu_.data();
-    const int* p = perm_.data();
-    const cd* d = inverse_diagonal_.data();
-    switch (n) {
-      case 1: closure_lu::lu_solve<1>(a, n, p, d, b, x); break;
-      case 2: closure_lu::lu_solve<2>(a, n, p, d, b, x); break;
-      case 3: closure_lu::lu_solve<3>(a, n, p, d, b, x); break;
-      case 4: closure_lu::lu_solve<4>(a, n, p, d, b, x); break;
-      default: closure_lu::lu_solve<0>(a, n, p, d, b, x); break;
-    }
-  }
-
-  Eigen::MatrixXcd lu_;
-  Eigen::VectorXcd inverse_diagonal_;
-  std::vector<int> perm_;
-};
 
 }  // namespace frequency_detail
 
@@ -179,7 +115,7 @@ struct ClosedLoopFrequencyResponse::Impl {
   // of the plant-input and measured rows; and those of the measured rows.
   std::vector<int> y_used, y_measured;
   // Per-model closure state, kept for the derivative passes.
-  std::vector<frequency_detail::SmallLu> lu;
+  std::vector<kernels::SmallLu> lu;
   std::vector<Eigen::MatrixXcd> x_mat, y_mat;
 
   cd* row(int s) { return rows.data() + static_cast<std::ptrdiff_t>(s) * width; }
@@ -219,8 +155,8 @@ struct ClosedLoopFrequencyResponse::Impl {
   // run across lanes in vector registers. Each lane's arithmetic is that of
   // controller_pass, factor and close_entries at its point, in their order:
   // the same bits as evaluate_entries there. Loops of more than
-  // closure_lu::kMaxLaneSize plant inputs are swept point by point.
-  static constexpr int kLanes = closure_lu::kLanes;
+  // kernels::kMaxLaneSize plant inputs are swept point by point.
+  static constexpr int kLanes = kernels::kLanes;
   struct Sweep {
     bool ready = false;
     std::vector<int> entry_of;  // [s * width + c]: index into cols, or -1 outside the pattern
@@ -244,7 +180,7 @@ struct ClosedLoopFrequencyResponse::Impl {
     std::vector<std::vector<double>> fixed_re, fixed_im;
     std::vector<std::vector<char>> fixed_zero;
     // The closure M = I - U_y P of one model ([(i * nu + j) * kLanes + l]),
-    // factored in place by closure_lu::lu_factor_lanes, and X's columns
+    // factored in place by kernels::lu_factor_lanes, and X's columns
     // ([(c * nu + j) * kLanes + l]).
     std::vector<double> m_re, m_im;
     std::vector<double> pivot_rows, inverse_re, inverse_im;

@@ -9,11 +9,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aerotune/error.hpp"
-#include "aerotune/lti/complex_arithmetic.hpp"
+#include "aerotune/core/error.hpp"
+#include "kernels/complex_arithmetic.hpp"
 #include "architecture/frequency_evaluator_impl.hpp"
-#include "lti/instruction_sets.hpp"
-#include "lti/lanes.hpp"
+#include "kernels/instruction_sets.hpp"
+#include "kernels/lanes.hpp"
 
 // GCC notes at each lane helper's call that a 32-byte vector would be
 // returned differently without AVX: none is, the helpers are always inlined.
@@ -24,6 +24,7 @@
 namespace aerotune {
 
 using cd = std::complex<double>;
+using kernels::complex_mul;
 
 void ClosedLoopFrequencyResponse::Impl::prepare_sweep() {
   if (sweep.ready) return;
@@ -115,8 +116,8 @@ namespace {
 // d += g s on every lane: complex_mul, then std::complex's +=.
 AEROTUNE_CLONE_INLINE void multiply_add_lanes(const double* gr, const double* gi, const double* sr,
                                               const double* si, double* dr, double* di) {
-  using namespace lanes;
-  for (int g = 0; g < closure_lu::kLanes; g += 4) {
+  using namespace kernels::lanes;
+  for (int g = 0; g < kernels::kLanes; g += 4) {
     const Complex4 t = mul(load(gr + g, gi + g), load(sr + g, si + g));
     store(dr + g, di + g, add(load(dr + g, di + g), t));
   }
@@ -280,7 +281,7 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_closure(int
 // X's columns entry_x_cols: M^-1 times U_v's, on every lane (sweep_closure ran).
 void ClosedLoopFrequencyResponse::Impl::sweep_solve() {
   Sweep& sw = sweep;
-  closure_lu::lu_factor_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
+  kernels::lu_factor_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
                               sw.inverse_re.data(), sw.inverse_im.data());
   const auto& u_sig = arch->plant_input_signals();
   for (int c : entry_x_cols) {
@@ -298,7 +299,7 @@ void ClosedLoopFrequencyResponse::Impl::sweep_solve() {
         std::copy_n(sw.im.data() + static_cast<std::size_t>(e) * kLanes, kLanes, di);
       }
     }
-    closure_lu::lu_solve_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
+    kernels::lu_solve_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
                                sw.inverse_re.data(), sw.inverse_im.data(), xr, xi);
   }
 }
@@ -350,7 +351,7 @@ void ClosedLoopFrequencyResponse::evaluate_entries_on_grid(
   const int nk = static_cast<int>(grid_.size());
   const auto ne = static_cast<Eigen::Index>(entries.size());
   out.resize(nk, ne * im.nm);
-  if (im.nu > closure_lu::kMaxLaneSize) {
+  if (im.nu > kernels::kMaxLaneSize) {
     Eigen::MatrixXcd point;
     for (int k = 0; k < nk; ++k) {
       evaluate_entries(k, entries, point);

@@ -7,10 +7,10 @@
 #include <set>
 #include <utility>
 
-#include "aerotune/error.hpp"
-#include "aerotune/lti/complex_arithmetic.hpp"
-#include "lti/instruction_sets.hpp"
-#include "lti/lanes.hpp"
+#include "aerotune/core/error.hpp"
+#include "kernels/complex_arithmetic.hpp"
+#include "kernels/instruction_sets.hpp"
+#include "kernels/lanes.hpp"
 #include "suggestion.hpp"
 
 // GCC notes at each lane helper's call that a 32-byte vector would be
@@ -24,6 +24,8 @@ namespace aerotune {
 namespace {
 
 using Complex = std::complex<double>;
+using kernels::complex_mul;
+using kernels::complex_reciprocal;
 
 std::vector<std::string> parameter_names(const std::vector<Parameter>& parameters) {
   std::vector<std::string> names;
@@ -363,7 +365,7 @@ AEROTUNE_VECTOR_CLONES void small_response_lanes(const Eigen::MatrixXd& a, const
                                                  const Eigen::MatrixXd& c, const Eigen::MatrixXd& d,
                                                  const double* z_re, const double* z_im, int count,
                                                  double* re, double* im) {
-  using namespace lanes;
+  using namespace kernels::lanes;
   const Eigen::Index n = a.rows(), m = b.cols(), p = c.rows();
   const Complex4 zero{splat(0.0), splat(0.0)};
   for (int g = 0; g < count; g += 4) {

@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/command_filter.hpp"
 
 #include <fmt/format.h>
@@ -12,7 +13,6 @@ namespace aerotune {
 
 namespace {
 enum { kWn, kZeta };
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 }  // namespace
 
 std::vector<Parameter> CommandFilterBlock::default_parameters() {

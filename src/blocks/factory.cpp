@@ -17,7 +17,7 @@
 #include "aerotune/blocks/plant.hpp"
 #include "aerotune/blocks/saturation.hpp"
 #include "aerotune/blocks/sum.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "suggestion.hpp"
 
 namespace aerotune {

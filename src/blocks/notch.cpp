@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/notch.hpp"
 
 #include <fmt/format.h>
@@ -12,7 +13,6 @@ namespace aerotune {
 
 namespace {
 enum { kWz, kZz, kWp, kZp };
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 std::vector<Parameter> NotchBlock::default_parameters() {

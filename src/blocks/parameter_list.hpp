@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "aerotune/blocks/block.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune::blocks_detail {
 

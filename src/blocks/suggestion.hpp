@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune::blocks_detail {
 

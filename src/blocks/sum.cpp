@@ -4,7 +4,7 @@
 
 #include <set>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

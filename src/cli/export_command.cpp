@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/export/c_export.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"

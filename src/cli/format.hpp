@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include "aerotune/core/constants.hpp"
 
 namespace aerotune::cli {
 
@@ -24,6 +25,5 @@ inline std::string short_number(double value, int digits = 6) {
   return fmt::format("{:.{}g}", value, digits);
 }
 
-constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 }  // namespace aerotune::cli

@@ -5,7 +5,7 @@
 #include <charconv>
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 
 namespace aerotune::cli {

@@ -13,13 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/design_comparison.hpp"
 #include "aerotune/ident/fsf_estimate.hpp"
 #include "aerotune/ident/relay.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/spec/model_file.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/output.hpp"
 #include "cli/spec_loop.hpp"
@@ -29,7 +30,6 @@ namespace aerotune::cli {
 namespace {
 
 using Json = nlohmann::ordered_json;
-constexpr double kPi = 3.141592653589793238462643383279;
 
 // JSON has no infinity or NaN: null, with a note where it matters.
 Json number_or_null(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }

@@ -5,8 +5,9 @@
 #include <cstdio>
 #include <exception>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"aerotune: tune fixed-structure flight controllers against robust goals"};
@@ -27,13 +28,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // Usage errors are bad input: exit 2 (help and version exit 0).
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return code == 0 ? aerotune::cli::kExitSuccess : aerotune::cli::kExitBadInput;
   } catch (const aerotune::Error& e) {
     fmt::print(stderr, "aerotune: {}\n", e.what());
-    return e.exit_code();
+    return aerotune::cli::exit_code(e.kind());
   } catch (const std::exception& e) {
     fmt::print(stderr, "aerotune: internal error: {}\n", e.what());
-    return 1;
+    return aerotune::cli::kExitFailure;
   }
-  return 0;
+  return aerotune::cli::kExitSuccess;
 }

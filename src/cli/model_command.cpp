@@ -11,11 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/model_file.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/frequency_grid.hpp"
 #include "cli/output.hpp"
@@ -25,8 +26,6 @@ namespace aerotune::cli {
 namespace {
 
 using Json = nlohmann::ordered_json;
-constexpr double kPi = 3.141592653589793238462643383279;
-constexpr double kTwoPi = 2.0 * kPi;
 
 // A finite number, or null: JSON has no infinity, and a made-up stand-in
 // would be worse. Callers add a note saying why a value is null.

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune::cli {
 

@@ -19,13 +19,14 @@
 #include <string>
 #include <vector>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/plant.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
@@ -35,7 +36,6 @@ namespace aerotune::cli {
 
 namespace {
 
-constexpr double kDegToRad = 3.141592653589793238462643383279 / 180.0;
 
 struct SimulateArgs {
   std::string spec;

@@ -7,10 +7,10 @@
 
 #include <cstdio>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune::cli {
 

@@ -12,10 +12,10 @@
 #include <sstream>
 #include <string>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "aerotune/sweep/sweep.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"

@@ -12,10 +12,10 @@
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"

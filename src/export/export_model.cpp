@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune::export_detail {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/export/difference_equation.hpp"
 #include "export/writers.hpp"
 

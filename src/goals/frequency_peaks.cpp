@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/peak_search.hpp"
 
 namespace aerotune::goals_detail {

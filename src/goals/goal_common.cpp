@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune {
 

@@ -10,12 +10,14 @@
 #include <limits>
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/lti/hessenberg_lu.hpp"
-#include "aerotune/lti/small_matvec.hpp"
+#include "kernels/small_matvec.hpp"
 
 namespace aerotune {
+
+using kernels::small_matvec;
 
 namespace {
 

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune {
 

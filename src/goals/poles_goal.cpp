@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "frequency_peaks.hpp"
 #include "pole_measures.hpp"
 

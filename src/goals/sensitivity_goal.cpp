@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "frequency_peaks.hpp"
 
 namespace aerotune {

@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/ident/describing_function.hpp"
 
 #include <fmt/format.h>
@@ -5,13 +6,12 @@
 #include <cmath>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 
 namespace aerotune {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 std::complex<double> relay_describing_function(double amplitude, double hysteresis, double a) {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/lti/simulate.hpp"

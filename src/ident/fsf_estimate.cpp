@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/fsf_regressors.hpp"
 
 namespace aerotune {

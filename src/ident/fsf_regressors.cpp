@@ -1,10 +1,11 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/ident/fsf_regressors.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 
@@ -25,7 +26,6 @@ void check_sizes(int n_settle, int n_freq) {
   }
 }
 
-constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 

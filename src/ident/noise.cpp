@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/ident/noise.hpp"
 
 #include <cmath>
@@ -9,7 +10,6 @@ double GaussianNoise::next() {
     has_spare_ = false;
     return spare_;
   }
-  constexpr double kPi = 3.14159265358979323846;
   constexpr double kScale = 1.0 / 9007199254740992.0;  // 2^-53
   // 53-bit uniforms; u1 in (0, 1] keeps the logarithm finite.
   const double u1 = (static_cast<double>(engine_() >> 11) + 1.0) * kScale;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/describing_function.hpp"
 #include "aerotune/ident/noise.hpp"
 

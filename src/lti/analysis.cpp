@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

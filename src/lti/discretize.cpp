@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/discretize.hpp"
 
 #include <fmt/format.h>
@@ -7,7 +8,7 @@
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 
@@ -23,7 +24,6 @@ const char* to_string(DiscretizationMethod method) {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 StateSpace zero_order_hold(const StateSpace& sys, double ts) {
   const int n = sys.num_states();

@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 
 #include <fmt/format.h>
@@ -10,16 +11,18 @@
 #include <limits>
 #include <utility>
 
-#include "aerotune/error.hpp"
-#include "aerotune/lti/complex_arithmetic.hpp"
-#include "lti/instruction_sets.hpp"
+#include "aerotune/core/error.hpp"
+#include "kernels/complex_arithmetic.hpp"
+#include "kernels/instruction_sets.hpp"
 
 namespace aerotune {
 
 namespace {
 
 using Complex = std::complex<double>;
-constexpr double kTwoPi = 6.28318530717958647692;
+using kernels::complex_mul;
+using kernels::complex_reciprocal;
+using kernels::abs1;
 
 // The point where G is evaluated for the real frequency w: s = jw or z = exp(jw Ts).
 inline Complex frequency_point(double w_rad_s, double ts) {

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 
-#include "aerotune/lti/complex_arithmetic.hpp"
+#include "kernels/complex_arithmetic.hpp"
 
 namespace aerotune {
+
+using kernels::abs1;
+using kernels::complex_mul;
+using kernels::complex_reciprocal;
 
 void HessenbergLu::compute(const Eigen::MatrixXd& h, std::complex<double> shift) {
   const Eigen::Index n = h.rows();

@@ -7,7 +7,7 @@
 #include <functional>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <set>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune {
 

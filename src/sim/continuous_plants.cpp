@@ -6,7 +6,7 @@
 #include <string>
 
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "aerotune/blocks/saturation.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 

@@ -14,7 +14,7 @@
 #include "aerotune/blocks/pid.hpp"
 #include "aerotune/blocks/plant.hpp"
 #include "aerotune/blocks/saturation.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sim/discrete_controller.hpp"
 
 namespace aerotune {

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "aerotune/blocks/saturation.hpp"
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune {
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "spec/yaml_reader.hpp"
 
 namespace aerotune {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <set>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "spec/tuning_spec_sections.hpp"
 
 namespace aerotune::spec {

@@ -5,7 +5,7 @@
 #include <cctype>
 #include <utility>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "spec/yaml_reader.hpp"
 
 namespace aerotune {

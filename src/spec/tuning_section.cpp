@@ -6,7 +6,7 @@
 
 #include <limits>
 
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "spec/tuning_spec_sections.hpp"
 
 namespace aerotune::spec {

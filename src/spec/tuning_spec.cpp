@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/gains_file.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "spec/tuning_spec_sections.hpp"
 #include "spec/yaml_reader.hpp"
 

@@ -11,8 +11,8 @@
 #include <limits>
 #include <sstream>
 
-#include "aerotune/error.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune::spec {
 

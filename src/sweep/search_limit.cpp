@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sweep/sweep.hpp"
 
 namespace aerotune {

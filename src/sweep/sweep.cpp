@@ -6,12 +6,12 @@
 #include <cmath>
 #include <memory>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/lti/step_metrics.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {

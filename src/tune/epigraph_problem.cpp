@@ -7,7 +7,7 @@
 #include <cstring>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune::tune_detail {
 

@@ -11,7 +11,7 @@
 #include <mutex>
 #include <thread>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "tune/backend.hpp"
 #include "tune/epigraph_problem.hpp"
 #include "tune/parameter_scaling.hpp"

@@ -10,7 +10,7 @@
 
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "architecture/test_helpers.hpp"
 

@@ -8,13 +8,13 @@
 #include <complex>
 #include <vector>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/factory.hpp"
 
 namespace aerotune {
 namespace {
 
 constexpr double kTs = 0.01;
-constexpr double kPi = 3.14159265358979323846;
 
 const std::vector<std::complex<double>>& grid() {
   static const std::vector<std::complex<double>> z = [] {

@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/model_file.hpp"
@@ -18,7 +19,6 @@ namespace aerotune {
 namespace {
 
 constexpr double kTs = 0.01;
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kFrequencies = 1000;
 
 struct Plant {

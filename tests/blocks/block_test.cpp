@@ -13,7 +13,7 @@
 #include "aerotune/blocks/pi.hpp"
 #include "aerotune/blocks/saturation.hpp"
 #include "aerotune/blocks/lag.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {

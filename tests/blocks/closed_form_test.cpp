@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/command_filter.hpp"
 #include "aerotune/blocks/delay.hpp"
 #include "aerotune/blocks/factory.hpp"
@@ -18,14 +19,13 @@
 #include "aerotune/blocks/plant.hpp"
 #include "aerotune/blocks/saturation.hpp"
 #include "aerotune/blocks/sum.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {
 
 using Complex = std::complex<double>;
 constexpr double kTs = 0.01;
-constexpr double kPi = 3.14159265358979323846;
 const Complex kJ(0.0, 1.0);
 
 // Points on the unit circle from low frequency to near Nyquist.

@@ -4,14 +4,14 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/blocks/command_filter.hpp"
 
 namespace aerotune {
 namespace {
 
 constexpr double kTs = 0.01;
-constexpr double kPi = 3.14159265358979323846;
 
 struct Step {
   std::vector<double> ref, rate;

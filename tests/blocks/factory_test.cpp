@@ -4,7 +4,7 @@
 
 #include "aerotune/blocks/factory.hpp"
 #include "aerotune/blocks/saturation.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {

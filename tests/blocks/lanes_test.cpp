@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <complex>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/blocks/lag.hpp"
 #include "aerotune/blocks/notch.hpp"
 #include "aerotune/lti/discretize.hpp"

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/lti/step_metrics.hpp"
 #include "aerotune/spec/gains_file.hpp"
@@ -22,7 +23,6 @@
 namespace aerotune::test {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const char* kSpec = "specs/r50-inner-loop.yaml";
 
 std::string source(const std::string& relative) {

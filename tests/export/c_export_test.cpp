@@ -13,8 +13,9 @@
 #include <regex>
 #include <sstream>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/export/c_export.hpp"
 #include "aerotune/export/c_literal.hpp"
 #include "aerotune/export/difference_equation.hpp"
@@ -23,7 +24,6 @@
 namespace aerotune {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // ---------------------------------------------------------------------------
 // Literals

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/goals/bound_profile.hpp"
 
 namespace aerotune {

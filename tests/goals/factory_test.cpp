@@ -2,7 +2,7 @@
 // settings reported with the config's context and a suggestion.
 #include <gtest/gtest.h>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_factory.hpp"
 #include "goals/goal_test_helpers.hpp"
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"

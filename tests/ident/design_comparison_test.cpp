@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "ident/test_systems.hpp"
 
 namespace aerotune {

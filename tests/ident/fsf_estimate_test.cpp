@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/fsf_regressors.hpp"
 #include "aerotune/ident/relay.hpp"
 #include "ident/coverage_check.hpp"

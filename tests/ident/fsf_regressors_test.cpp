@@ -1,5 +1,6 @@
 // The FIR forms of the frequency-sampling filters against their transfer-
 // function definitions (reference sec. 2) and the step weights Q(m) (sec. 4).
+#include "aerotune/core/constants.hpp"
 #include "aerotune/ident/fsf_regressors.hpp"
 
 #include <gtest/gtest.h>
@@ -8,13 +9,12 @@
 #include <complex>
 #include <random>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
 
 // sum_k h(k) z^-k
 cd fir_at(const Eigen::VectorXd& h, cd z) {

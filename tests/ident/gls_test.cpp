@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/noise.hpp"
 
 namespace aerotune {

@@ -1,5 +1,6 @@
 // Relay experiment: switching logic, schedule, noise, and the describing-
 // function prediction against the observed limit cycle.
+#include "aerotune/core/constants.hpp"
 #include "aerotune/ident/relay.hpp"
 
 #include <fmt/format.h>
@@ -7,7 +8,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/ident/describing_function.hpp"
 #include "aerotune/ident/noise.hpp"
 #include "aerotune/lti/discretize.hpp"
@@ -16,7 +17,6 @@
 namespace aerotune {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // k / (s/5 + 1)^3: a low-pass plant, where the describing function is
 // accurate; w180 = 5 sqrt(3) rad/s, w90 = 5 tan(30 deg) rad/s.

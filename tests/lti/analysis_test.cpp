@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "lti/test_systems.hpp"
 

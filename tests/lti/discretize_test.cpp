@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/discretize.hpp"
 
 #include <gmock/gmock.h>
@@ -5,7 +6,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "lti/test_systems.hpp"
@@ -17,7 +18,6 @@ using ::testing::HasSubstr;
 using testing::random_stable_system;
 using testing::relative_error;
 using Complex = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
 
 StateSpace first_order(double a) {
   return StateSpace(Eigen::MatrixXd::Constant(1, 1, -a), Eigen::MatrixXd::Constant(1, 1, a),

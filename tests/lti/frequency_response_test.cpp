@@ -1,3 +1,4 @@
+#include "aerotune/core/constants.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 
 #include <gmock/gmock.h>
@@ -5,7 +6,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "lti/test_systems.hpp"
 
@@ -16,7 +17,6 @@ using testing::random_stable_system;
 using testing::random_system;
 using testing::relative_error;
 using Complex = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
 
 // wn^2 / (s^2 + 2 zeta wn s + wn^2) in companion form.
 StateSpace second_order(double wn, double zeta) {

@@ -3,7 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "lti/test_systems.hpp"

@@ -10,14 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/margins.hpp"
 
 namespace aerotune {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
 
 std::vector<double> log_grid(double w0, double w1, int n) {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/peak_search.hpp"
 
 namespace aerotune {

@@ -5,13 +5,13 @@
 #include <functional>
 #include <limits>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/step_metrics.hpp"
 
 namespace aerotune {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Record {

@@ -3,7 +3,7 @@
 // and real motion between them, where the discrete plant only holds.
 #include <gtest/gtest.h>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"

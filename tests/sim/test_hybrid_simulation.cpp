@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "aerotune/architecture/architecture.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
 #include "architecture/test_helpers.hpp"

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sim/manoeuvre.hpp"
 
 namespace aerotune {

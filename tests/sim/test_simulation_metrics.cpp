@@ -7,7 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/constants.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/lti/step_metrics.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
@@ -18,7 +19,6 @@
 namespace aerotune {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Rows t = k dt, k = 0..n-1; a command of `amplitude` from row k0 on and the
 // first-order response y = A (1 - exp(-(t - t0) / tau)) to it.

@@ -8,7 +8,7 @@
 #include <functional>
 #include <sstream>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
 #include "aerotune/spec/tuning_spec.hpp"
 #include "spec/spec_test_helpers.hpp"

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune {
 namespace {

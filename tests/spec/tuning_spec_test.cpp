@@ -7,7 +7,7 @@
 #include <functional>
 
 #include "aerotune/architecture/frequency_evaluator.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/gains_file.hpp"
 #include "aerotune/spec/tuning_spec.hpp"

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <string>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 
 namespace aerotune::spec {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sweep/sweep.hpp"
 
 namespace aerotune {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/sweep/sweep.hpp"
 
 namespace aerotune {

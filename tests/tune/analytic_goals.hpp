@@ -12,7 +12,7 @@
 
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal.hpp"
 #include "aerotune/tune/tune.hpp"
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "aerotune/error.hpp"
+#include "aerotune/core/error.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "tune/analytic_goals.hpp"
 

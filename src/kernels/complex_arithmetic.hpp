@@ -8,7 +8,7 @@
 #include <cmath>
 #include <complex>
 
-namespace aerotune {
+namespace aerotune::kernels {
 
 // a * b.
 inline std::complex<double> complex_mul(const std::complex<double>& a,
@@ -32,4 +32,4 @@ inline std::complex<double> complex_reciprocal(const std::complex<double>& z) {
   return {r / d, -1.0 / d};
 }
 
-}  // namespace aerotune
+}  // namespace aerotune::kernels

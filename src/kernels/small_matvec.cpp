@@ -1,12 +1,12 @@
-#include "aerotune/lti/small_matvec.hpp"
+#include "kernels/small_matvec.hpp"
 
 #include <array>
 #include <stdexcept>
 #include <utility>
 
-#include "lti/instruction_sets.hpp"
+#include "kernels/instruction_sets.hpp"
 
-namespace aerotune {
+namespace aerotune::kernels {
 namespace {
 
 // One double at a time: the portable reference the vector kernels match.
@@ -121,4 +121,4 @@ void small_matvec(Eigen::Index m, Eigen::Index n, const double* a, Eigen::Index 
 #endif
 }
 
-}  // namespace aerotune
+}  // namespace aerotune::kernels

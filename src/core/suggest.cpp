@@ -1,4 +1,4 @@
-#include "aerotune/suggest.hpp"
+#include "aerotune/core/suggest.hpp"
 
 #include <algorithm>
 #include <cctype>

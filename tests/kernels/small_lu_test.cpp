@@ -1,58 +1,50 @@
-// The frequency evaluator's 4 x 4 LU: its solve of several right-hand sides
-// against Eigen's solve, and its AVX path against the scalar one bit for bit.
-// The grid sweep's sixteen-lane LU and solve against the scalar ones, bit
-// for bit, lane by lane, on every kind of lane at once: plain, interchanged,
-// a zero pivot, zero multipliers (and a -0 they must leave), a non-finite
-// entry.
-#include "architecture/closure_lu.hpp"
+// The small LU: its solve of several right-hand sides against Eigen's, and
+// its two layouts against each other, bit for bit, lane by lane, on every
+// kind of lane at once: plain, interchanged, a zero pivot, zero multipliers
+// (and a -0 they must leave), a non-finite entry.
+#include "kernels/small_lu.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
-namespace aerotune {
+namespace aerotune::kernels {
 namespace {
 
 using cd = std::complex<double>;
 
-struct Factored {
-  Eigen::MatrixXcd m, lu;
-  std::vector<int> perm = std::vector<int>(4);
-  Eigen::VectorXcd inverse_diagonal = Eigen::VectorXcd(4);
-};
-
 // A random 4 x 4 matrix (I - a loop-like term), or one whose pivots need
 // every row interchange (small leading entries).
-Factored factored(unsigned seed, bool permuted) {
+Eigen::MatrixXcd closure_like(unsigned seed, bool permuted) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
-  Factored f;
-  f.m = Eigen::MatrixXcd::Identity(4, 4);
+  Eigen::MatrixXcd m = Eigen::MatrixXcd::Identity(4, 4);
   for (int j = 0; j < 4; ++j) {
-    for (int i = 0; i < 4; ++i) f.m(i, j) += cd(normal(rng), normal(rng));
+    for (int i = 0; i < 4; ++i) m(i, j) += cd(normal(rng), normal(rng));
   }
   if (permuted) {
-    for (int j = 0; j < 4; ++j) f.m(j, j) *= 1e-3;
+    for (int j = 0; j < 4; ++j) m(j, j) *= 1e-3;
   }
-  f.lu = f.m;
-  closure_lu::lu_factor<4>(f.lu.data(), 4, f.perm.data(), f.inverse_diagonal.data());
-  return f;
+  return m;
 }
 
-TEST(ClosureLu, SolvesSeveralColumnsLikeEigen) {
+TEST(SmallLu, SolvesSeveralColumnsLikeEigen) {
   for (unsigned seed = 1; seed <= 20; ++seed) {
-    const Factored f = factored(seed, seed % 2 == 0);
+    const Eigen::MatrixXcd m = closure_like(seed, seed % 2 == 0);
+    SmallLu lu;
+    Eigen::Map<Eigen::MatrixXcd>(lu.matrix(4), 4, 4) = m;
+    lu.factor();
     const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(4, 7);
     Eigen::MatrixXcd x = Eigen::MatrixXcd::Zero(4, 7);
-    const std::vector<int> cols = {0, 2, 3, 5, 6};  // odd count: the last one alone
-    closure_lu::solve4_columns(f.lu.data(), f.perm.data(), f.inverse_diagonal.data(), b.data(), 4,
-                               cols.data(), static_cast<int>(cols.size()), x.data(), 4);
-    const Eigen::MatrixXcd expected = f.m.fullPivLu().solve(b);
+    const std::vector<int> cols = {0, 2, 3, 5, 6};
+    lu.solve_columns(b, cols.data(), static_cast<int>(cols.size()), x);
+    const Eigen::MatrixXcd expected = m.fullPivLu().solve(b);
     for (int c = 0; c < 7; ++c) {
       const bool solved = c != 1 && c != 4;
       if (solved) {
@@ -62,32 +54,9 @@ TEST(ClosureLu, SolvesSeveralColumnsLikeEigen) {
         EXPECT_EQ(x.col(c).norm(), 0.0) << "column " << c << " is not asked for";
       }
     }
-  }
-}
-
-TEST(ClosureLu, EveryInstructionSetGivesTheScalarBits) {
-  if (!closure_lu::available(closure_lu::Isa::kAvx)) GTEST_SKIP() << "no AVX on this processor";
-  for (unsigned seed = 1; seed <= 50; ++seed) {
-    const Factored f = factored(seed, seed % 3 == 0);
-    const Eigen::MatrixXcd b = Eigen::MatrixXcd::Random(4, 8) * 1e3;
-    for (int ncols = 1; ncols <= 8; ++ncols) {
-      std::vector<int> cols(ncols);
-      for (int q = 0; q < ncols; ++q) cols[q] = (q * 3 + static_cast<int>(seed)) % 8;
-      // Distinct columns: a repeated one would be written twice.
-      std::sort(cols.begin(), cols.end());
-      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
-      const int n = static_cast<int>(cols.size());
-      Eigen::MatrixXcd scalar = Eigen::MatrixXcd::Zero(4, 8), avx = scalar;
-      closure_lu::solve4_columns(closure_lu::Isa::kScalar, f.lu.data(), f.perm.data(),
-                                 f.inverse_diagonal.data(), b.data(), 4, cols.data(), n,
-                                 scalar.data(), 4);
-      closure_lu::solve4_columns(closure_lu::Isa::kAvx, f.lu.data(), f.perm.data(),
-                                 f.inverse_diagonal.data(), b.data(), 4, cols.data(), n,
-                                 avx.data(), 4);
-      EXPECT_EQ(std::memcmp(scalar.data(), avx.data(), sizeof(cd) * 32), 0)
-          << "seed " << seed << ", " << n << " columns";
-      EXPECT_GT(scalar.norm(), 0.0);
-    }
+    Eigen::MatrixXcd all;
+    lu.solve(b, all);
+    EXPECT_LT((all - expected).norm(), 1e-11 * expected.norm()) << "seed " << seed;
   }
 }
 
@@ -118,8 +87,7 @@ Eigen::MatrixXcd lane_matrix(int n, int l, std::mt19937& rng) {
   return m;
 }
 
-TEST(ClosureLu, LanesGiveTheScalarBits) {
-  using closure_lu::kLanes;
+TEST(SmallLu, LanesGiveTheOneMatrixBits) {
   std::mt19937 rng(11);
   for (int n : {1, 2, 3, 4, 5, 8}) {
     const std::size_t nn = static_cast<std::size_t>(n) * n;
@@ -139,17 +107,21 @@ TEST(ClosureLu, LanesGiveTheScalarBits) {
         x_im[i * kLanes + l] = b[l](i).imag();
       }
     }
-    closure_lu::lu_factor_lanes(n, re.data(), im.data(), pivots.data(), inv_re.data(),
+    lu_factor_lanes(n, re.data(), im.data(), pivots.data(), inv_re.data(),
                                 inv_im.data());
-    closure_lu::lu_solve_lanes(n, re.data(), im.data(), pivots.data(), inv_re.data(),
+    lu_solve_lanes(n, re.data(), im.data(), pivots.data(), inv_re.data(),
                                inv_im.data(), x_re.data(), x_im.data());
     int interchanged = 0;
     for (int l = 0; l < kLanes; ++l) {
       std::vector<int> perm(n);
       Eigen::VectorXcd inverse(n), x(n);
-      closure_lu::lu_factor<0>(lu[l].data(), n, perm.data(), inverse.data());
-      closure_lu::lu_solve<0>(lu[l].data(), n, perm.data(), inverse.data(), b[l].data(), x.data());
-      const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+      lu_factor<0>(lu[l].data(), n, perm.data(), inverse.data());
+      lu_solve<0>(lu[l].data(), n, perm.data(), inverse.data(), b[l].data(), x.data());
+      // Bit for bit, but any NaN for a NaN: which input NaN a product passes
+      // on depends on the order the compiler gives its commuted operands.
+      const auto same = [](double a, double b) {
+        return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0;
+      };
       for (int i = 0; i < n; ++i) {
         for (int j = 0; j < n; ++j) {
           const std::size_t at = (i * n + j) * kLanes + l;
@@ -163,7 +135,7 @@ TEST(ClosureLu, LanesGiveTheScalarBits) {
             << "n " << n << " lane " << l << " 1 / U(" << i << ", " << i << ")";
         EXPECT_TRUE(same(x_re[i * kLanes + l], x(i).real()) &&
                     same(x_im[i * kLanes + l], x(i).imag()))
-            << "n " << n << " lane " << l << " x(" << i << ")";
+            << "n " << n << " lane " << l << " x(" << i << ") " << x_re[i * kLanes + l] << "," << x_im[i * kLanes + l] << " vs " << x(i);
       }
     }
     if (n > 1) {
@@ -173,4 +145,4 @@ TEST(ClosureLu, LanesGiveTheScalarBits) {
 }
 
 }  // namespace
-}  // namespace aerotune
+}  // namespace aerotune::kernels

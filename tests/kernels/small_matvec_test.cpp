@@ -1,7 +1,7 @@
 // small_matvec against a plain loop that sums each row in column order: the
 // same bits on every instruction set, for every row count around the
 // register blocks' edges, and no write past y's end.
-#include "aerotune/lti/small_matvec.hpp"
+#include "kernels/small_matvec.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-namespace aerotune {
+namespace aerotune::kernels {
 namespace {
 
 // Values whose products and sums all round: random magnitudes over many
@@ -116,4 +116,4 @@ TEST(SmallMatvec, AnInstructionSetOutsideTheListIsAnError) {
 }
 
 }  // namespace
-}  // namespace aerotune
+}  // namespace aerotune::kernels

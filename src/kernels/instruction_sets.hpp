@@ -46,7 +46,7 @@
 #define AEROTUNE_CLONE_INLINE inline
 #endif
 
-namespace aerotune {
+namespace aerotune::kernels {
 
 // Whether this processor runs AVX (checked once).
 inline bool cpu_has_avx() {
@@ -58,4 +58,4 @@ inline bool cpu_has_avx() {
 #endif
 }
 
-}  // namespace aerotune
+}  // namespace aerotune::kernels

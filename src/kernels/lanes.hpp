@@ -23,7 +23,7 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
-namespace aerotune::lanes {
+namespace aerotune::kernels::lanes {
 
 #if defined(__GNUC__)
 #define AEROTUNE_LANES inline __attribute__((always_inline))
@@ -82,6 +82,7 @@ AEROTUNE_LANES Mask4 operator&(const Mask4& a, const Mask4& b) {
 AEROTUNE_LANES Mask4 operator|(const Mask4& a, const Mask4& b) {
   return Mask4{{a.v[0] | b.v[0], a.v[1] | b.v[1], a.v[2] | b.v[2], a.v[3] | b.v[3]}};
 }
+AEROTUNE_LANES Mask4 operator~(const Mask4& a) { return Mask4{{~a.v[0], ~a.v[1], ~a.v[2], ~a.v[3]}}; }
 AEROTUNE_LANES Lane4 splat(double x) { return Lane4{{x, x, x, x}}; }
 AEROTUNE_LANES Lane4 load(const double* p) { return Lane4{{p[0], p[1], p[2], p[3]}}; }
 AEROTUNE_LANES void store(double* p, const Lane4& v) { std::memcpy(p, v.v, sizeof v.v); }
@@ -94,8 +95,10 @@ AEROTUNE_LANES Lane4 select(const Mask4& m, const Lane4& a, const Lane4& b) {
 
 #if defined(__GNUC__)
 AEROTUNE_LANES bool any(const Mask4& m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+AEROTUNE_LANES bool all(const Mask4& m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
 #else
 AEROTUNE_LANES bool any(const Mask4& m) { return (m.v[0] | m.v[1] | m.v[2] | m.v[3]) != 0; }
+AEROTUNE_LANES bool all(const Mask4& m) { return (m.v[0] & m.v[1] & m.v[2] & m.v[3]) != 0; }
 #endif
 
 // |x|, as far as comparisons can tell (-0 stays -0, NaN stays NaN).
@@ -139,7 +142,7 @@ AEROTUNE_LANES Complex4 reciprocal(const Complex4& z) {
 // Both parts zero (as z == 0.0 for std::complex).
 AEROTUNE_LANES Mask4 is_zero(const Complex4& z) { return (z.re == splat(0.0)) & (z.im == splat(0.0)); }
 
-}  // namespace aerotune::lanes
+}  // namespace aerotune::kernels::lanes
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop

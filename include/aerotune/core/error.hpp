@@ -7,11 +7,11 @@
 
 namespace aerotune {
 
-// What kind of failure an error reports; the CLI maps it to an exit code.
+// What kind of failure an error reports (src/cli maps each to an exit code).
 enum class ErrorKind {
-  kInput,      // bad user input (file, spec, flag): exit code 2
-  kNumerical,  // a computation could not be carried out (singular loop, ...): exit code 1
-  kInternal,   // a broken invariant inside the engine: exit code 1
+  kInput,      // bad user input (a file, a spec, a flag)
+  kNumerical,  // a computation could not be carried out (a singular loop, ...)
+  kInternal,   // a broken invariant inside the engine
 };
 
 const char* to_string(ErrorKind kind);
@@ -20,7 +20,6 @@ class Error : public std::runtime_error {
  public:
   Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
   ErrorKind kind() const { return kind_; }
-  int exit_code() const { return kind_ == ErrorKind::kInput ? 2 : 1; }
 
  private:
   ErrorKind kind_;

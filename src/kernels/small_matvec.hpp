@@ -1,10 +1,10 @@
 // y = A x for the small dense matrices of a step simulation and its adjoint
-// (9-34 states, hundreds of steps).
+// (tens of states, hundreds of steps).
 //
 // Each row is summed in column order, y_i = ((a_i0 x_0 + a_i1 x_1) + ...),
-// the order of a plain loop, so the result is the same to the last bit on
-// every instruction set (Eigen 3.4's column-major product sums in the same
-// order: replacing it moved no result of the tuner). What differs is speed:
+// the order of a plain loop (and of Eigen 3.4's column-major product), so
+// the result is the same to the last bit on every instruction set. What
+// differs is speed:
 // all rows' partial sums stay in registers while the columns stream past
 // (Eigen's kernel keeps one block of them at a time, and at these sizes its
 // bookkeeping costs as much as the arithmetic), and on x86-64 processors
@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-namespace aerotune {
+namespace aerotune::kernels {
 
 // y (m) := A x, A m x n column-major with leading dimension lda >= m, x (n).
 // y must not overlap A or x.
@@ -35,4 +35,4 @@ bool small_matvec_available(MatvecIsa isa);
 void small_matvec(MatvecIsa isa, Eigen::Index m, Eigen::Index n, const double* a,
                   Eigen::Index lda, const double* x, double* y);
 
-}  // namespace aerotune
+}  // namespace aerotune::kernels
