@@ -1,17 +1,8 @@
-// The whole-grid sweep of the closed-loop frequency evaluator
-// (evaluate_entries_on_grid): kLanes grid points at a time, one lane per
-// point. The controller program runs once per group of points instead of
-// once per point, the closure's rows, LU and solves run four lanes per
-// vector, and each lane's arithmetic is that of the point-by-point path
-// (controller_pass, factor, close_entries) in its order: the same bits.
-#include <fmt/format.h>
+#include "architecture/grid_sweep.hpp"
 
 #include <algorithm>
-#include <cmath>
 
-#include "aerotune/core/error.hpp"
 #include "kernels/complex_arithmetic.hpp"
-#include "architecture/frequency_evaluator_impl.hpp"
 #include "kernels/instruction_sets.hpp"
 #include "kernels/lanes.hpp"
 
@@ -21,94 +12,82 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
-namespace aerotune {
+namespace aerotune::frequency_detail {
 
-using cd = std::complex<double>;
 using kernels::complex_mul;
 
-void ClosedLoopFrequencyResponse::Impl::prepare_sweep() {
-  if (sweep.ready) return;
-  Sweep& sw = sweep;
-  sw.entry_of.assign(static_cast<std::size_t>(ns) * width, -1);
-  for (int s = 0; s < ns; ++s) {
-    for (int e = col_begin[s]; e < col_begin[s + 1]; ++e) {
-      sw.entry_of[static_cast<std::size_t>(s) * width + cols[e]] = e;
+GridSweep::GridSweep(const Architecture& architecture, const ControllerProgram& program,
+                     const PlantResponses& plant, BlockResponses& blocks, EntryClosure& closure,
+                     const std::vector<double>& grid_rad_s)
+    : arch_(architecture),
+      program_(program),
+      plant_(plant),
+      blocks_(blocks),
+      closure_(closure),
+      grid_(grid_rad_s) {
+  const ControllerProgram& pr = program_;
+  const std::size_t nq = pr.inputs.size();
+  step_of_input_.assign(nq, 0);
+  for (std::size_t s = 0; s < pr.steps.size(); ++s) {
+    const auto& st = pr.steps[s];
+    for (int q = st.first_input; q < st.first_input + st.num_inputs; ++q) {
+      step_of_input_[q] = static_cast<int>(s);
     }
-  }
-  sw.op_begin.assign(1, 0);
-  sw.injection_entry.clear();
-  // -1: an input of a step compile() left out (its signal stays zero).
-  sw.step_of_input.assign(input_signal.size(), -1);
-  for (std::size_t q = 0; q < steps.size(); ++q) {
-    const Step& st = steps[q];
-    const int inj = injection[st.signal];
-    sw.injection_entry.push_back(
-        inj >= 0 ? sw.entry_of[static_cast<std::size_t>(st.signal) * width + inj] : -1);
-    for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
-      sw.step_of_input[k] = static_cast<int>(q);
-    }
-  }
-  for (std::size_t k = 0; k < input_signal.size(); ++k) {
-    if (sw.step_of_input[k] >= 0) {
-      const int in = input_signal[k];
-      const int s = steps[sw.step_of_input[k]].signal;
-      for (int e = col_begin[in]; e < col_begin[in + 1]; ++e) {
-        sw.ops.emplace_back(e, sw.entry_of[static_cast<std::size_t>(s) * width + cols[e]]);
-      }
-    }
-    sw.op_begin.push_back(static_cast<int>(sw.ops.size()));
   }
   // The source rows never change: their lanes once.
-  sw.re.assign(cols.size() * kLanes, 0.0);
-  sw.im.assign(cols.size() * kLanes, 0.0);
-  for (int s = 0; s < ns; ++s) {
-    for (int e = col_begin[s]; e < col_begin[s + 1]; ++e) {
-      const cd v = row(s)[cols[e]];
-      for (int l = 0; l < kLanes; ++l) {
-        sw.re[static_cast<std::size_t>(e) * kLanes + l] = v.real();
-        sw.im[static_cast<std::size_t>(e) * kLanes + l] = v.imag();
-      }
-    }
+  re_.assign(static_cast<std::size_t>(pr.num_entries()) * kLanes, 0.0);
+  im_.assign(re_.size(), 0.0);
+  for (const auto& [e, v] : pr.source_entries) {
+    std::fill_n(re_.data() + static_cast<std::size_t>(e) * kLanes, kLanes, v);
   }
-  sw.g_re.assign(input_signal.size() * kLanes, 0.0);
-  sw.g_im.assign(input_signal.size() * kLanes, 0.0);
-  sw.q_re.assign(input_signal.size(), nullptr);
-  sw.q_im.assign(input_signal.size(), nullptr);
-  sw.q_zero.assign(input_signal.size(), 0);
-  sw.fixed_revision.assign(input_signal.size(), 0);
-  sw.fixed_re.assign(input_signal.size(), {});
-  sw.fixed_im.assign(input_signal.size(), {});
-  sw.fixed_zero.assign(input_signal.size(), {});
-  sw.m_re.assign(static_cast<std::size_t>(nu) * nu * kLanes, 0.0);
-  sw.m_im.assign(static_cast<std::size_t>(nu) * nu * kLanes, 0.0);
-  sw.pivot_rows.assign(static_cast<std::size_t>(nu) * kLanes, 0.0);
-  sw.inverse_re.assign(static_cast<std::size_t>(nu) * kLanes, 0.0);
-  sw.inverse_im.assign(static_cast<std::size_t>(nu) * kLanes, 0.0);
-  sw.x_re.assign(static_cast<std::size_t>(nu) * nv * kLanes, 0.0);
-  sw.x_im.assign(static_cast<std::size_t>(nu) * nv * kLanes, 0.0);
-  // Whole chunks: the lanes past the grid's end repeat its last point.
-  sw.padded_size = (grid_size + kLanes - 1) / kLanes * kLanes;
-  const std::size_t nk = sw.padded_size;
-  sw.p_re.assign(static_cast<std::size_t>(nm) * ny * nu * nk, 0.0);
-  sw.p_im.assign(sw.p_re.size(), 0.0);
+  g_re_.assign(nq * kLanes, 0.0);
+  g_im_.assign(nq * kLanes, 0.0);
+  q_re_.assign(nq, nullptr);
+  q_im_.assign(nq, nullptr);
+  q_zero_.assign(nq, 0);
+  fixed_revision_.assign(nq, 0);
+  fixed_re_.assign(nq, {});
+  fixed_im_.assign(nq, {});
+  fixed_zero_.assign(nq, {});
+  const std::size_t nu = static_cast<std::size_t>(pr.nu);
+  m_re_.assign(nu * nu * kLanes, 0.0);
+  m_im_.assign(m_re_.size(), 0.0);
+  pivot_rows_.assign(nu * kLanes, 0.0);
+  inverse_re_.assign(nu * kLanes, 0.0);
+  inverse_im_.assign(nu * kLanes, 0.0);
+  x_re_.assign(nu * pr.nv * kLanes, 0.0);
+  x_im_.assign(x_re_.size(), 0.0);
+  const std::size_t grid_size = grid_.size();
+  padded_size_ = (grid_size + kLanes - 1) / kLanes * kLanes;
+  const std::size_t nk = padded_size_;
+  const int nm = plant_.num_models();
+  p_re_.assign(static_cast<std::size_t>(nm) * pr.ny * nu * nk, 0.0);
+  p_im_.assign(p_re_.size(), 0.0);
   for (int m = 0; m < nm; ++m) {
     for (std::size_t k = 0; k < nk; ++k) {
-      const Eigen::MatrixXcd& p = (*plant_grid)[m][std::min(k, grid_size - 1)];
-      for (int t = 0; t < ny; ++t) {
-        for (int j = 0; j < nu; ++j) {
-          const std::size_t at = ((static_cast<std::size_t>(m) * ny + t) * nu + j) * nk + k;
-          sw.p_re[at] = p(t, j).real();
-          sw.p_im[at] = p(t, j).imag();
+      const Eigen::MatrixXcd& p = plant_.on_grid(m, std::min(k, grid_size - 1));
+      for (int t = 0; t < pr.ny; ++t) {
+        for (std::size_t j = 0; j < nu; ++j) {
+          const std::size_t at = ((static_cast<std::size_t>(m) * pr.ny + t) * nu + j) * nk + k;
+          p_re_[at] = p(t, static_cast<Eigen::Index>(j)).real();
+          p_im_[at] = p(t, static_cast<Eigen::Index>(j)).imag();
         }
       }
     }
   }
-  const int nb = static_cast<int>(arch->diagram().blocks.size());
-  sw.constant.assign(nb, nullptr);
-  sw.cached.assign(nb, 0);
-  sw.tuned_re.assign(nb, {});
-  sw.tuned_im.assign(nb, {});
-  sw.ready = true;
+  const std::size_t nb = arch_.diagram().blocks.size();
+  constant_.assign(nb, nullptr);
+  cached_.assign(nb, 0);
+  tuned_re_.assign(nb, {});
+  tuned_im_.assign(nb, {});
+}
+
+char GridSweep::zero_kind(const double* re, const double* im) {
+  int zeros = 0;
+  for (int l = 0; l < kLanes; ++l) {
+    if (re[l] == 0.0 && im[l] == 0.0) ++zeros;
+  }
+  return zeros == 0 ? 0 : (zeros == kLanes ? 2 : 1);
 }
 
 namespace {
@@ -117,7 +96,7 @@ namespace {
 AEROTUNE_CLONE_INLINE void multiply_add_lanes(const double* gr, const double* gi, const double* sr,
                                               const double* si, double* dr, double* di) {
   using namespace kernels::lanes;
-  for (int g = 0; g < kernels::kLanes; g += 4) {
+  for (int g = 0; g < GridSweep::kLanes; g += 4) {
     const Complex4 t = mul(load(gr + g, gi + g), load(sr + g, si + g));
     store(dr + g, di + g, add(load(dr + g, di + g), t));
   }
@@ -125,115 +104,110 @@ AEROTUNE_CLONE_INLINE void multiply_add_lanes(const double* gr, const double* gi
 
 }  // namespace
 
-// Step input q's coefficient at every grid point, from its fixed block's
-// grid cache (filled where empty), and its zero kind per chunk.
-void ClosedLoopFrequencyResponse::Impl::sweep_fixed_coefficients(const std::vector<double>& grid,
-                                                                 std::size_t q) {
-  Sweep& sw = sweep;
-  const Step& st = steps[sw.step_of_input[q]];
-  const std::size_t chunks = sw.padded_size / kLanes;
-  const double ts = arch->sample_time();
-  auto& re = sw.fixed_re[q];
-  auto& im = sw.fixed_im[q];
-  re.resize(sw.padded_size);
-  im.resize(sw.padded_size);
-  for (std::size_t k = 0; k < sw.padded_size; ++k) {
-    const std::size_t at = std::min(k, grid_size - 1);
-    const cd v = (*cached_response(st.block, frequency_detail::z_of(grid[at], ts),
-                                   static_cast<int>(at)))(st.port, input_port[q]);
+// Input q's coefficient at every grid point, from its fixed block's grid
+// cache (filled where empty), and its zero kind per chunk.
+void GridSweep::fixed_coefficients(std::size_t q) {
+  const auto& st = program_.steps[step_of_input_[q]];
+  const int input_port = program_.inputs[q].input_port;
+  const std::size_t chunks = padded_size_ / kLanes;
+  const double ts = arch_.sample_time();
+  auto& re = fixed_re_[q];
+  auto& im = fixed_im_[q];
+  re.resize(padded_size_);
+  im.resize(padded_size_);
+  for (std::size_t k = 0; k < padded_size_; ++k) {
+    const std::size_t at = std::min(k, grid_.size() - 1);
+    const cd v = blocks_.cached_response(st.block, z_of(grid_[at], ts),
+                                         static_cast<int>(at))(st.port, input_port);
     re[k] = v.real();
     im[k] = v.imag();
   }
-  sw.fixed_zero[q].resize(chunks);
+  fixed_zero_[q].resize(chunks);
   for (std::size_t c = 0; c < chunks; ++c) {
-    sw.fixed_zero[q][c] = zero_kind(re.data() + c * kLanes, im.data() + c * kLanes);
+    fixed_zero_[q][c] = zero_kind(re.data() + c * kLanes, im.data() + c * kLanes);
   }
-  sw.fixed_revision[q] = arch->diagram().blocks[st.block].block->revision();
+  fixed_revision_[q] = arch_.diagram().blocks[st.block].block->revision();
 }
 
-AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
-    const std::vector<double>& grid, int k0) {
-  Sweep& sw = sweep;
-  const std::size_t nk = grid_size;
-  const auto& blocks = arch->diagram().blocks;
-  const double ts = arch->sample_time();
+// The controller program on the lanes of grid points k0 .. k0 + kLanes - 1,
+// as the point path's controller pass at each.
+AEROTUNE_VECTOR_CLONES void GridSweep::controller(int k0) {
+  const ControllerProgram& pr = program_;
+  const std::size_t nk = grid_.size();
+  const auto& blocks = arch_.diagram().blocks;
+  const double ts = arch_.sample_time();
   double z_re[kLanes], z_im[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     // Lanes past the grid's end repeat its last point (and are not read).
     const std::size_t k = std::min(static_cast<std::size_t>(k0 + l), nk - 1);
-    const cd z = frequency_detail::z_of(grid[k], ts);
+    const cd z = z_of(grid_[k], ts);
     z_re[l] = z.real();
     z_im[l] = z.imag();
   }
-  // Block responses, as block_responses() point by point: a stateless
-  // block's constant one, a fixed block's from the grid cache, a tuned
-  // block's computed at each lane.
-  for (int b : active_blocks) {
-    sw.constant[b] = blocks[b].block->constant_response();
-    sw.cached[b] = sw.constant[b] == nullptr && grid_cache_of(b) != nullptr;
-    if (sw.constant[b] != nullptr || sw.cached[b]) continue;
+  // Block responses, as BlockResponses::response point by point: a
+  // stateless block's constant one, a fixed block's from the grid cache, a
+  // tuned block's computed at each lane.
+  for (int b : pr.active_blocks) {
+    constant_[b] = blocks[b].block->constant_response();
+    cached_[b] = constant_[b] == nullptr && blocks_.cached(b);
+    if (constant_[b] != nullptr || cached_[b]) continue;
     const Block& block = *blocks[b].block;
     const std::size_t size = block.outputs().size() * block.inputs().size() * kLanes;
-    if (sw.tuned_re[b].size() != size) {
-      sw.tuned_re[b].resize(size);
-      sw.tuned_im[b].resize(size);
+    if (tuned_re_[b].size() != size) {
+      tuned_re_[b].resize(size);
+      tuned_im_[b].resize(size);
     }
-    block.frequency_response_lanes(z_re, z_im, kLanes, sw.tuned_re[b].data(),
-                                   sw.tuned_im[b].data());
+    block.frequency_response_lanes(z_re, z_im, kLanes, tuned_re_[b].data(), tuned_im_[b].data());
   }
   const std::size_t chunk = static_cast<std::size_t>(k0 / kLanes);
-  for (std::size_t q = 0; q < input_signal.size(); ++q) {
-    if (sw.step_of_input[q] < 0) continue;  // no step reads it
-    const Step& st = steps[sw.step_of_input[q]];
+  for (std::size_t q = 0; q < pr.inputs.size(); ++q) {
+    const auto& st = pr.steps[step_of_input_[q]];
+    const int input_port = pr.inputs[q].input_port;
     const Block& block = *blocks[st.block].block;
-    if (sw.constant[st.block] != nullptr) {
-      const cd v = (*sw.constant[st.block])(st.port, input_port[q]);
-      double* gr = sw.g_re.data() + q * kLanes;
-      double* gi = sw.g_im.data() + q * kLanes;
+    if (constant_[st.block] != nullptr) {
+      const cd v = (*constant_[st.block])(st.port, input_port);
+      double* gr = g_re_.data() + q * kLanes;
+      double* gi = g_im_.data() + q * kLanes;
       std::fill_n(gr, kLanes, v.real());
       std::fill_n(gi, kLanes, v.imag());
-      sw.q_re[q] = gr;
-      sw.q_im[q] = gi;
-      sw.q_zero[q] = v == 0.0 ? 2 : 0;
+      q_re_[q] = gr;
+      q_im_[q] = gi;
+      q_zero_[q] = v == 0.0 ? 2 : 0;
       continue;
     }
-    if (sw.cached[st.block]) {  // a fixed block
-      if (sw.fixed_revision[q] != block.revision()) sweep_fixed_coefficients(grid, q);
-      sw.q_re[q] = sw.fixed_re[q].data() + k0;
-      sw.q_im[q] = sw.fixed_im[q].data() + k0;
-      sw.q_zero[q] = sw.fixed_zero[q][chunk];
+    if (cached_[st.block]) {
+      if (fixed_revision_[q] != block.revision()) fixed_coefficients(q);
+      q_re_[q] = fixed_re_[q].data() + k0;
+      q_im_[q] = fixed_im_[q].data() + k0;
+      q_zero_[q] = fixed_zero_[q][chunk];
       continue;
     }
-    // Tuned: the lanes frequency_response_lanes wrote.
     const std::size_t at =
-        (st.port * block.inputs().size() + static_cast<std::size_t>(input_port[q])) * kLanes;
-    const double* gr = sw.tuned_re[st.block].data() + at;
-    const double* gi = sw.tuned_im[st.block].data() + at;
-    sw.q_re[q] = gr;
-    sw.q_im[q] = gi;
-    sw.q_zero[q] = zero_kind(gr, gi);
+        (st.port * block.inputs().size() + static_cast<std::size_t>(input_port)) * kLanes;
+    q_re_[q] = tuned_re_[st.block].data() + at;
+    q_im_[q] = tuned_im_[st.block].data() + at;
+    q_zero_[q] = zero_kind(q_re_[q], q_im_[q]);
   }
-  double* re = sw.re.data();
-  double* im = sw.im.data();
-  for (std::size_t q = 0; q < steps.size(); ++q) {
-    const Step& st = steps[q];
-    const int s = st.signal;
-    for (int e = col_begin[s]; e < col_begin[s + 1]; ++e) {
+  double* re = re_.data();
+  double* im = im_.data();
+  for (const auto& st : pr.steps) {
+    for (int e = pr.begin(st.signal); e < pr.end(st.signal); ++e) {
       std::fill_n(re + static_cast<std::size_t>(e) * kLanes, kLanes, 0.0);
       std::fill_n(im + static_cast<std::size_t>(e) * kLanes, kLanes, 0.0);
     }
-    for (int k = st.first_input; k < st.first_input + st.num_inputs; ++k) {
-      if (sw.q_zero[k] == 2) continue;
-      const double* gr = sw.q_re[k];
-      const double* gi = sw.q_im[k];
-      for (int o = sw.op_begin[k]; o < sw.op_begin[k + 1]; ++o) {
-        const std::size_t src = static_cast<std::size_t>(sw.ops[o].first) * kLanes;
-        const std::size_t dst = static_cast<std::size_t>(sw.ops[o].second) * kLanes;
-        if (sw.q_zero[k] == 0) {
+    for (int q = st.first_input; q < st.first_input + st.num_inputs; ++q) {
+      if (q_zero_[q] == 2) continue;
+      const double* gr = q_re_[q];
+      const double* gi = q_im_[q];
+      const auto& in = pr.inputs[q];
+      for (int o = in.first_op; o < in.first_op + in.num_ops; ++o) {
+        const std::size_t src = static_cast<std::size_t>(pr.ops[o].first) * kLanes;
+        const std::size_t dst = static_cast<std::size_t>(pr.ops[o].second) * kLanes;
+        if (q_zero_[q] == 0) {
           multiply_add_lanes(gr, gi, re + src, im + src, re + dst, im + dst);
           continue;
         }
-        for (int l = 0; l < kLanes; ++l) {  // a zero coefficient adds nothing, as in controller_pass
+        for (int l = 0; l < kLanes; ++l) {  // a zero coefficient adds nothing, as point by point
           if (gr[l] == 0.0 && gi[l] == 0.0) continue;
           const cd t = complex_mul(cd(gr[l], gi[l]), cd(re[src + l], im[src + l]));
           re[dst + l] += t.real();
@@ -241,32 +215,31 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_controller(
         }
       }
     }
-    const int inj = sw.injection_entry[q];
-    if (inj >= 0) {
-      for (int l = 0; l < kLanes; ++l) re[static_cast<std::size_t>(inj) * kLanes + l] += 1.0;
+    if (st.injection_entry >= 0) {
+      for (int l = 0; l < kLanes; ++l) re[static_cast<std::size_t>(st.injection_entry) * kLanes + l] += 1.0;
     }
   }
 }
 
-// M = I - U_y P of model m at every lane, as closure_row.
-AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_closure(int m, int k0) {
-  Sweep& sw = sweep;
-  const std::size_t nk = sw.padded_size;
-  const auto& u_sig = arch->plant_input_signals();
+// M = I - U_y P of model m at every lane, as the point path's closure rows.
+AEROTUNE_VECTOR_CLONES void GridSweep::closure_matrix(int m, int k0) {
+  const ControllerProgram& pr = program_;
+  const std::size_t nk = padded_size_;
+  const int nu = pr.nu;
   for (int i = 0; i < nu; ++i) {
-    const int s = u_sig[i];
+    const int s = pr.plant_input_signal[i];
     for (int j = 0; j < nu; ++j) {
-      double* mr = sw.m_re.data() + (static_cast<std::size_t>(i) * nu + j) * kLanes;
-      double* mi = sw.m_im.data() + (static_cast<std::size_t>(i) * nu + j) * kLanes;
+      double* mr = m_re_.data() + (static_cast<std::size_t>(i) * nu + j) * kLanes;
+      double* mi = m_im_.data() + (static_cast<std::size_t>(i) * nu + j) * kLanes;
       std::fill_n(mr, kLanes, i == j ? 1.0 : 0.0);
       std::fill_n(mi, kLanes, 0.0);
-      for (int e = col_y[s]; e < col_begin[s + 1]; ++e) {
-        const int t = cols[e] - nv;
-        const std::size_t at = ((static_cast<std::size_t>(m) * ny + t) * nu + j) * nk;
-        const double* rr = sw.re.data() + static_cast<std::size_t>(e) * kLanes;
-        const double* ri = sw.im.data() + static_cast<std::size_t>(e) * kLanes;
-        const double* qr = sw.p_re.data() + at + k0;
-        const double* qi = sw.p_im.data() + at + k0;
+      for (int e = pr.y_begin[s]; e < pr.end(s); ++e) {
+        const int t = pr.column[e] - pr.nv;
+        const std::size_t at = ((static_cast<std::size_t>(m) * pr.ny + t) * nu + j) * nk;
+        const double* rr = re_.data() + static_cast<std::size_t>(e) * kLanes;
+        const double* ri = im_.data() + static_cast<std::size_t>(e) * kLanes;
+        const double* qr = p_re_.data() + at + k0;
+        const double* qi = p_im_.data() + at + k0;
         for (int l = 0; l < kLanes; ++l) {
           const double tr = rr[l] * qr[l] - ri[l] * qi[l];
           const double ti = rr[l] * qi[l] + ri[l] * qr[l];
@@ -278,97 +251,58 @@ AEROTUNE_VECTOR_CLONES void ClosedLoopFrequencyResponse::Impl::sweep_closure(int
   }
 }
 
-// X's columns entry_x_cols: M^-1 times U_v's, on every lane (sweep_closure ran).
-void ClosedLoopFrequencyResponse::Impl::sweep_solve() {
-  Sweep& sw = sweep;
-  kernels::lu_factor_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
-                              sw.inverse_re.data(), sw.inverse_im.data());
-  const auto& u_sig = arch->plant_input_signals();
-  for (int c : entry_x_cols) {
-    double* xr = sw.x_re.data() + static_cast<std::size_t>(c) * nu * kLanes;
-    double* xi = sw.x_im.data() + static_cast<std::size_t>(c) * nu * kLanes;
+// X's columns closure_.x_columns(): M^-1 times U_v's, on every lane.
+void GridSweep::solve() {
+  const ControllerProgram& pr = program_;
+  const int nu = pr.nu;
+  kernels::lu_factor_lanes(nu, m_re_.data(), m_im_.data(), pivot_rows_.data(), inverse_re_.data(),
+                           inverse_im_.data());
+  for (int c : closure_.x_columns()) {
+    double* xr = x_re_.data() + static_cast<std::size_t>(c) * nu * kLanes;
+    double* xi = x_im_.data() + static_cast<std::size_t>(c) * nu * kLanes;
     for (int i = 0; i < nu; ++i) {  // U_v's column c
-      const int e = sw.entry_of[static_cast<std::size_t>(u_sig[i]) * width + c];
+      const int e = pr.entry(pr.plant_input_signal[i], c);
       double* dr = xr + static_cast<std::size_t>(i) * kLanes;
       double* di = xi + static_cast<std::size_t>(i) * kLanes;
       if (e < 0) {
         std::fill_n(dr, kLanes, 0.0);
         std::fill_n(di, kLanes, 0.0);
       } else {
-        std::copy_n(sw.re.data() + static_cast<std::size_t>(e) * kLanes, kLanes, dr);
-        std::copy_n(sw.im.data() + static_cast<std::size_t>(e) * kLanes, kLanes, di);
+        std::copy_n(re_.data() + static_cast<std::size_t>(e) * kLanes, kLanes, dr);
+        std::copy_n(im_.data() + static_cast<std::size_t>(e) * kLanes, kLanes, di);
       }
     }
-    kernels::lu_solve_lanes(nu, sw.m_re.data(), sw.m_im.data(), sw.pivot_rows.data(),
-                               sw.inverse_re.data(), sw.inverse_im.data(), xr, xi);
+    kernels::lu_solve_lanes(nu, m_re_.data(), m_im_.data(), pivot_rows_.data(),
+                            inverse_re_.data(), inverse_im_.data(), xr, xi);
   }
 }
 
-// Lane l's entries of model m, as factor() and close_entries() at grid
-// point k (sweep_closure and sweep_solve ran), into row k of the sweep's
-// output.
-void ClosedLoopFrequencyResponse::Impl::sweep_entries(
-    int m, int l, int k, const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out) {
-  const Eigen::MatrixXcd& p = (*plant_grid)[m][static_cast<std::size_t>(k)];
-  const auto x = [&](int j, int c) {
-    const std::size_t at = (static_cast<std::size_t>(c) * nu + j) * kLanes + l;
-    return cd(sweep.x_re[at], sweep.x_im[at]);
-  };
-  ++entries_calls;
-  const Eigen::Index col = static_cast<Eigen::Index>(m) * static_cast<Eigen::Index>(entries.size());
-  for (std::size_t e = 0; e < entries.size(); ++e) {
-    const int o = entries[e].first, i = entries[e].second;
-    const int t = measured_input[o];
-    if (t >= 0) {
-      out(k, col + static_cast<Eigen::Index>(e)) = x(t, i);
-      continue;
-    }
-    const int s = measured[o];
-    if (ycols_of(s) == cols_end(s)) {
-      out(k, col + static_cast<Eigen::Index>(e)) = sweep_value(s, i, l);
-      continue;
-    }
-    if (w_stamp[o] != entries_calls) {
-      for (int j = 0; j < nu; ++j) {
-        cd w(0.0);
-        for (const int* c = ycols_of(s); c != cols_end(s); ++c) {
-          w += complex_mul(sweep_value(s, *c, l), p(*c - nv, j));
-        }
-        w_rows(o, j) = w;
-      }
-      w_stamp[o] = entries_calls;
-    }
-    cd sum = sweep_value(s, i, l);
-    for (int j = 0; j < nu; ++j) sum += complex_mul(w_rows(o, j), x(j, i));
-    out(k, col + static_cast<Eigen::Index>(e)) = sum;
-  }
-}
-
-void ClosedLoopFrequencyResponse::evaluate_entries_on_grid(
-    const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out) {
-  Impl& im = *impl_;
-  im.select_entries(entries);
+void GridSweep::run(const std::vector<std::pair<int, int>>& entries, Eigen::MatrixXcd& out) {
   const int nk = static_cast<int>(grid_.size());
+  const int nu = program_.nu;
   const auto ne = static_cast<Eigen::Index>(entries.size());
-  out.resize(nk, ne * im.nm);
-  if (im.nu > kernels::kMaxLaneSize) {
-    Eigen::MatrixXcd point;
-    for (int k = 0; k < nk; ++k) {
-      evaluate_entries(k, entries, point);
-      for (int m = 0; m < im.nm; ++m) out.row(k).segment(m * ne, ne) = point.col(m).transpose();
-    }
-    return;
-  }
-  im.prepare_sweep();
-  for (int k0 = 0; k0 < nk; k0 += Impl::kLanes) {
-    im.sweep_controller(grid_, k0);
-    const int lanes = std::min(Impl::kLanes, nk - k0);
-    for (int m = 0; m < im.nm; ++m) {
-      im.sweep_closure(m, k0);
-      if (!im.entry_x_cols.empty()) im.sweep_solve();
-      for (int l = 0; l < lanes; ++l) im.sweep_entries(m, l, k0 + l, entries, out);
+  for (int k0 = 0; k0 < nk; k0 += kLanes) {
+    controller(k0);
+    const int lanes = std::min(kLanes, nk - k0);
+    for (int m = 0; m < plant_.num_models(); ++m) {
+      closure_matrix(m, k0);
+      if (!closure_.x_columns().empty()) solve();
+      for (int l = 0; l < lanes; ++l) {
+        const int k = k0 + l;
+        const auto value = [&](int e) {
+          const std::size_t at = static_cast<std::size_t>(e) * kLanes + l;
+          return cd(re_[at], im_[at]);
+        };
+        const auto x = [&](int j, int c) {
+          const std::size_t at = (static_cast<std::size_t>(c) * nu + j) * kLanes + l;
+          return cd(x_re_[at], x_im_[at]);
+        };
+        const Eigen::Index col = static_cast<Eigen::Index>(m) * ne;
+        closure_.close(plant_.on_grid(m, static_cast<std::size_t>(k)), entries, value, x,
+                       [&](std::size_t e, cd v) { out(k, col + static_cast<Eigen::Index>(e)) = v; });
+      }
     }
   }
 }
 
-}  // namespace aerotune
+}  // namespace aerotune::frequency_detail

@@ -1,4 +1,5 @@
 // Fast closed-loop frequency responses of an architecture on a fixed grid.
+// (Its design: src/architecture/frequency_evaluator.cpp.)
 //
 // The plant is fixed during a tune, so each model's plant response is
 // computed once per grid point at construction. Per evaluation only the
@@ -48,7 +49,7 @@ class ClosedLoopFrequencyResponse {
   ~ClosedLoopFrequencyResponse();
   ClosedLoopFrequencyResponse(ClosedLoopFrequencyResponse&&) noexcept;
 
-  const std::vector<double>& grid() const { return grid_; }
+  const std::vector<double>& grid() const;
   int num_models() const;
   int num_inputs() const { return static_cast<int>(inputs_.size()); }
   int num_outputs() const { return static_cast<int>(outputs_.size()); }
@@ -84,9 +85,8 @@ class ClosedLoopFrequencyResponse {
   ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
                               std::vector<std::string> outputs, std::vector<double> grid_rad_s,
                               const Impl* plant_source, int only_model);
-  std::unique_ptr<Impl> impl_;
   std::vector<std::string> inputs_, outputs_;
-  std::vector<double> grid_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace aerotune
