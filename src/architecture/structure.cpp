@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "aerotune/lti/state_graph.hpp"
+
 namespace aerotune {
 
 namespace {
@@ -39,29 +41,17 @@ DependencePattern dependence_pattern(const Block& block) {
   const Pattern c = pattern(r.c(), block, &RealizationDerivative::dc);
   const Pattern d = pattern(r.d(), block, &RealizationDerivative::dd);
   Pattern out = d;
-  // For each input, the states it reaches through B then A (forward
-  // reachability); output j depends on it when C(j, .) sees one of them.
+  // For each input, the states it reaches through B then A; output j
+  // depends on it when C(j, .) sees one of them.
+  StateGraph graph;
+  graph.assign(n, [&a](int t, int s) { return a(t, s); });
+  std::vector<char> mark(n);
+  std::vector<int> stack, reached;
   for (int i = 0; i < r.num_inputs(); ++i) {
-    std::vector<bool> reached(n, false);
-    std::vector<int> stack;
-    for (int s = 0; s < n; ++s) {
-      if (b(s, i)) {
-        reached[s] = true;
-        stack.push_back(s);
-      }
-    }
-    while (!stack.empty()) {
-      const int s = stack.back();
-      stack.pop_back();
-      for (int t = 0; t < n; ++t) {  // s -> t when A(t, s) != 0
-        if (a(t, s) && !reached[t]) {
-          reached[t] = true;
-          stack.push_back(t);
-        }
-      }
-    }
+    for (int s = 0; s < n; ++s) mark[s] = b(s, i) ? 1 : 0;
+    close_under(graph.from, mark, stack, reached);
     for (int j = 0; j < r.num_outputs(); ++j) {
-      for (int s = 0; s < n && !out(j, i); ++s) out(j, i) = reached[s] && c(j, s);
+      for (int s : reached) out(j, i) = out(j, i) || c(j, s);
     }
   }
   return out;

@@ -13,6 +13,7 @@
 
 #include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/state_graph.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/spec/model_file.hpp"
@@ -258,35 +259,6 @@ int signal_index(const Model& model, const std::string& flag, const std::string&
                                suggestion.empty()
                                    ? fmt::format("; its {}s are: {}", kind, join(names))
                                    : suggestion));
-}
-
-// True when no path leads from input `in` to output `out` through the
-// nonzero pattern of B, A, C and D: then G_out,in is exactly zero, and
-// printing the round-off an evaluation leaves (say -300 dB at a random phase)
-// would be printing a made-up number.
-bool structurally_zero(const StateSpace& sys, int in, int out) {
-  if (sys.d()(out, in) != 0.0) return false;
-  const int n = sys.num_states();
-  std::vector<bool> reached(n, false);
-  std::vector<int> frontier;
-  for (int k = 0; k < n; ++k) {
-    if (sys.b()(k, in) != 0.0) {
-      reached[k] = true;
-      frontier.push_back(k);
-    }
-  }
-  while (!frontier.empty()) {
-    const int k = frontier.back();
-    frontier.pop_back();
-    if (sys.c()(out, k) != 0.0) return false;
-    for (int l = 0; l < n; ++l) {
-      if (!reached[l] && sys.a()(l, k) != 0.0) {
-        reached[l] = true;
-        frontier.push_back(l);
-      }
-    }
-  }
-  return true;
 }
 
 struct ResponsePoint {

@@ -340,11 +340,7 @@ Architecture build_architecture(const TuningSpec& s) {
 }
 
 std::vector<double> frequency_grid_rad_s(const TuningSpec& s) {
-  const double nyquist_hz = 0.5 / s.diagram.sample_time;
-  const double to = s.grid.to_hz ? *s.grid.to_hz : 0.999 * nyquist_hz;
-  std::vector<double> grid = logspace(s.grid.from_hz, to, s.grid.points);
-  for (double& f : grid) f *= 2.0 * M_PI;
-  return grid;
+  return frequency_grid_rad_s(s.goal_context.grid, s.diagram.sample_time);
 }
 
 }  // namespace aerotune

@@ -189,3 +189,21 @@ TEST(TuningSpec, TemplateGainsFixedByValue) {
 
 }  // namespace
 }  // namespace aerotune
+
+namespace aerotune {
+namespace {
+
+// analyze's margins and the goals measure on the same frequencies, to the bit.
+TEST(TuningSpec, AnalysisAndGoalsShareOneGrid) {
+  const TuningSpec spec = load_tuning_spec(testing::source("specs/r50-inner-loop.yaml"));
+  const Architecture arch = build_architecture(spec);
+  const GoalContext context(arch, spec.goal_context);
+  const std::vector<double> analysis = frequency_grid_rad_s(spec);
+  ASSERT_EQ(analysis.size(), context.grid_rad_s().size());
+  for (std::size_t k = 0; k < analysis.size(); ++k) {
+    EXPECT_EQ(analysis[k], context.grid_rad_s()[k]) << "point " << k;
+  }
+}
+
+}  // namespace
+}  // namespace aerotune
