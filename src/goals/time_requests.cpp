@@ -5,21 +5,9 @@
 #include <algorithm>
 
 #include "aerotune/core/error.hpp"
+#include "goals/intern.hpp"
 
 namespace aerotune::goals_detail {
-
-namespace {
-
-// Index of `name` in `list`, appended when absent.
-int intern(std::vector<std::string>& list, const std::string& name, bool& added) {
-  const auto it = std::find(list.begin(), list.end(), name);
-  if (it != list.end()) return static_cast<int>(it - list.begin());
-  list.push_back(name);
-  added = true;
-  return static_cast<int>(list.size()) - 1;
-}
-
-}  // namespace
 
 int TimeRequests::add(const std::vector<std::string>& inputs,
                       const std::vector<std::string>& outputs, int steps) {
