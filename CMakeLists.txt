@@ -41,13 +41,13 @@ aerotune_module(blocks DEPS aerotune_lti fmt::fmt)
 aerotune_module(architecture DEPS aerotune_blocks fmt::fmt)
 aerotune_module(goals DEPS aerotune_architecture fmt::fmt)
 aerotune_module(tune DEPS aerotune_goals NLopt::nlopt PkgConfig::IPOPT Threads::Threads fmt::fmt)
-aerotune_module(spec DEPS aerotune_architecture aerotune_goals aerotune_tune yaml-cpp
-                nlohmann_json::nlohmann_json fmt::fmt)
+aerotune_module(io DEPS aerotune_architecture yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+aerotune_module(problem DEPS aerotune_io aerotune_goals aerotune_tune fmt::fmt)
 aerotune_module(ident DEPS aerotune_lti fmt::fmt)
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
-aerotune_module(export DEPS aerotune_sim aerotune_spec fmt::fmt)
-aerotune_module(sweep DEPS aerotune_tune aerotune_spec aerotune_sim fmt::fmt)
+aerotune_module(export DEPS aerotune_sim aerotune_problem fmt::fmt)
+aerotune_module(sweep DEPS aerotune_tune aerotune_problem aerotune_sim fmt::fmt)
 
 file(GLOB AEROTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(aerotune ${AEROTUNE_CLI_SOURCES})

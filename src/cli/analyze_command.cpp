@@ -8,8 +8,8 @@
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "cli/format.hpp"
 
 namespace aerotune::cli {

@@ -16,8 +16,8 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/export/c_export.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "cli/commands.hpp"
 #include "cli/output.hpp"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "cli/format.hpp"
 

@@ -19,7 +19,7 @@
 #include "aerotune/ident/fsf_estimate.hpp"
 #include "aerotune/ident/relay.hpp"
 #include "aerotune/lti/discretize.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/output.hpp"

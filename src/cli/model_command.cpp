@@ -16,7 +16,7 @@
 #include "aerotune/lti/state_graph.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
 #include "cli/frequency_grid.hpp"

@@ -8,8 +8,8 @@
 #include <cstdio>
 
 #include "aerotune/core/error.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
 
 namespace aerotune::cli {

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "aerotune/core/error.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/sweep/sweep.hpp"
 #include "cli/commands.hpp"

@@ -13,8 +13,8 @@
 
 #include "aerotune/architecture/analysis.hpp"
 #include "aerotune/core/error.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "cli/analyze_report.hpp"

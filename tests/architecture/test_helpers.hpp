@@ -9,7 +9,7 @@
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/architecture/cascaded_inner_loop.hpp"
 #include "aerotune/blocks/factory.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 
 namespace aerotune::testing {
 

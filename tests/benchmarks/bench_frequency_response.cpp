@@ -13,7 +13,7 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 
 namespace aerotune {
 namespace {

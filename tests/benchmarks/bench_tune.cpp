@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {

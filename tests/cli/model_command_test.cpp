@@ -12,7 +12,7 @@
 
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 #include "cli/run_cli.hpp"
 
 namespace aerotune {

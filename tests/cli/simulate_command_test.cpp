@@ -16,8 +16,8 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/lti/step_metrics.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "cli/run_cli.hpp"
 
 namespace aerotune::test {

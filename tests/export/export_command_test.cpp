@@ -9,8 +9,8 @@
 #include <string>
 
 #include "aerotune/export/c_export.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "cli/run_cli.hpp"
 #include "export/export_test_helpers.hpp"
 

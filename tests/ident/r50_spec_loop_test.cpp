@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "ident/coverage_check.hpp"
 #include "ident/test_systems.hpp"
 

@@ -7,7 +7,7 @@
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 #include "architecture/test_helpers.hpp"
 #include "sim/sim_test_helpers.hpp"
 

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {

@@ -10,7 +10,7 @@
 
 #include "aerotune/blocks/factory.hpp"
 #include "aerotune/goals/goal_factory.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {

@@ -20,7 +20,7 @@
 
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/export/c_literal.hpp"
-#include "aerotune/spec/gains_file.hpp"
+#include "aerotune/io/gains_file.hpp"
 
 namespace aerotune {
 

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune_options.hpp"
 
 namespace aerotune {

@@ -8,9 +8,9 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
-#include "spec/tuning_spec_sections.hpp"
+#include "problem/sections.hpp"
 
-namespace aerotune::spec {
+namespace aerotune::problem_detail {
 
 namespace {
 
@@ -237,7 +237,7 @@ void parse_goal_section(const YamlNode& root, TuningSpec& spec) {
   }
 }
 
-}  // namespace aerotune::spec
+}  // namespace aerotune::problem_detail
 
 namespace aerotune {
 

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "aerotune/architecture/architecture.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
 
 namespace aerotune {
 
@@ -68,12 +67,5 @@ void apply_gains(const GainsFile& gains, const std::string& source, Architecture
 // The architecture's current values as a gains file (parameters and command
 // filters filled; provenance left to the caller).
 GainsFile gains_from_architecture(const Architecture& architecture);
-
-// A tuned design's gains file: gains_from_architecture(architecture), the
-// provenance (spec path and hash, engine version, the options' seed and
-// backend, the time now, UTC) and the result and goal values of `goals`
-// (evaluated at these gains).
-GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& architecture,
-                           const TuneOptions& options, const GoalEvaluation& goals);
 
 }  // namespace aerotune

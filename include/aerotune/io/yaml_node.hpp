@@ -3,7 +3,6 @@
 //   models/x.yaml:14: A: row 3 has 12 columns, expected 14
 // JSON input is read by the same parser (JSON is YAML 1.2 flow syntax), so
 // both formats get the same checks and the same messages.
-// Private to src/ (spec and architecture parsers share it).
 //
 // Conventions (so every parser reports alike):
 // - Key paths join map keys with '.' and index lists from 0: "blocks[3].type".
@@ -24,7 +23,9 @@
 #include <utility>
 #include <vector>
 
-namespace aerotune::spec {
+#include "aerotune/core/error.hpp"
+
+namespace aerotune::io {
 
 class YamlNode {
  public:
@@ -126,4 +127,18 @@ class YamlNode {
   int column_ = 0;
 };
 
-}  // namespace aerotune::spec
+// Runs f(); an InputError it throws (a block's or the architecture's) is
+// rethrown with `node`'s location in front, unless it already carries a
+// location in the same file.
+template <typename F>
+auto rethrow_located(const YamlNode& node, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    if (message.rfind(node.source(), 0) == 0) throw;
+    node.fail(message);
+  }
+}
+
+}  // namespace aerotune::io

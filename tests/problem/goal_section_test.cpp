@@ -10,8 +10,8 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
-#include "spec/spec_test_helpers.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
+#include "io/io_test_helpers.hpp"
 
 namespace aerotune {
 namespace {

@@ -1,4 +1,4 @@
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 
 #include <fmt/format.h>
 
@@ -6,13 +6,13 @@
 #include <utility>
 
 #include "aerotune/core/error.hpp"
-#include "spec/yaml_reader.hpp"
+#include "aerotune/io/yaml_node.hpp"
 
 namespace aerotune {
 
 namespace {
 
-using spec::YamlNode;
+using io::YamlNode;
 
 const std::vector<std::string> kTopKeys = {"format", "name",   "metadata", "sample_time",
                                            "states", "inputs", "outputs",  "A",

@@ -1,4 +1,4 @@
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/spec_file.hpp"
 
 #include <fmt/format.h>
 
@@ -10,15 +10,13 @@
 
 #include "aerotune/blocks/factory.hpp"
 #include "aerotune/core/error.hpp"
-#include "aerotune/lti/frequency_response.hpp"
-#include "aerotune/spec/gains_file.hpp"
 #include "aerotune/core/suggest.hpp"
-#include "spec/tuning_spec_sections.hpp"
-#include "spec/yaml_reader.hpp"
+#include "aerotune/io/gains_file.hpp"
 
 namespace aerotune {
 
-using spec::YamlNode;
+using io::YamlNode;
+using io::rethrow_located;
 
 namespace {
 
@@ -70,19 +68,6 @@ std::vector<ParameterOverride> parse_parameters(const YamlNode& node) {
   std::vector<ParameterOverride> out;
   for (const auto& [name, value] : node.entries()) out.push_back(parse_parameter(name, value));
   return out;
-}
-
-// Rethrow a block/architecture error with the spec location in front.
-template <typename F>
-auto located(const YamlNode& node, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    // Messages that already carry a file location keep it.
-    if (msg.rfind(node.source(), 0) == 0) throw;
-    node.fail(msg);
-  }
 }
 
 CascadedInnerLoopSpec parse_template(const YamlNode& arch) {
@@ -190,7 +175,7 @@ Diagram parse_explicit(const YamlNode& arch) {
         in_signals.push_back(s);
       }
     }
-    std::unique_ptr<Block> block = located(b, [&] { return make_block(spec); });
+    std::unique_ptr<Block> block = rethrow_located(b, [&] { return make_block(spec); });
     if (spec.type != "sum") in_signals = parse_ports(ins, block->inputs(), "inputs", false);
     const std::vector<std::string> out_signals =
         parse_ports(b.required("outputs"), block->outputs(), "outputs", true);
@@ -239,11 +224,19 @@ PlantSettings parse_plant_settings(const YamlNode& arch) {
 
 }  // namespace
 
-TuningSpec parse_tuning_spec(const std::string& text, const std::string& source) {
+const std::vector<std::string>& SpecFile::top_level_keys() {
+  static const std::vector<std::string> keys = {"aerotune",     "name",           "description",
+                                                "models",       "architecture",   "frequency_grid",
+                                                "goals",        "tuning"};
+  return keys;
+}
+
+SpecFile parse_spec_file(const std::string& text, const std::string& source) {
   const YamlNode root = YamlNode::load_string(text, source);
   root.expect_map();
-  root.check_keys(spec::kTopLevelKeys);
-  TuningSpec s;
+  root.check_keys(SpecFile::top_level_keys());
+  SpecFile s;
+  s.root = root;
   s.path = source;
   s.hash = content_hash(text);
   if (auto v = root.optional("aerotune")) {
@@ -286,7 +279,7 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
                           did_you_mean(name, {"cascaded-inner-loop"})));
     }
     s.template_table = parse_template(arch);
-    s.diagram = located(arch, [&] { return expand_cascaded_inner_loop(*s.template_table); });
+    s.diagram = rethrow_located(arch, [&] { return expand_cascaded_inner_loop(*s.template_table); });
   } else {
     s.diagram = parse_explicit(arch);
   }
@@ -294,53 +287,22 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
   if (auto g = root.optional("frequency_grid")) {
     g->check_keys({"from_hz", "to_hz", "points"});
     s.grid.from_hz = g->get_finite_double("from_hz", s.grid.from_hz);
-    if (auto to = g->optional("to_hz")) {
-      if (!(to->is_scalar() && to->as_string() == "nyquist")) s.grid.to_hz = to->as_finite_double();
-    }
     s.grid.points = static_cast<int>(g->get_int("points", s.grid.points));
     const double nyquist_hz = 0.5 / s.diagram.sample_time;
     if (!(s.grid.from_hz > 0)) g->fail("from_hz must be > 0");
-    if (s.grid.to_hz && !(*s.grid.to_hz > s.grid.from_hz && *s.grid.to_hz < nyquist_hz)) {
-      g->required("to_hz").fail(
-          fmt::format("must lie in (from_hz, Nyquist = {} Hz)", nyquist_hz));
+    if (auto to = g->optional("to_hz")) {  // absent or `nyquist`: just below Nyquist (to_hz 0)
+      if (!(to->is_scalar() && to->as_string() == "nyquist")) {
+        s.grid.to_hz = to->as_finite_double();
+        if (!(s.grid.to_hz > s.grid.from_hz && s.grid.to_hz < nyquist_hz)) {
+          to->fail(fmt::format("must lie in (from_hz, Nyquist = {} Hz)", nyquist_hz));
+        }
+      }
     }
     if (s.grid.points < 2) g->required("points").fail("needs at least 2 points");
   }
-  spec::parse_remaining_sections(root, s);
-  // Build once here so every diagram error surfaces at load time, located.
-  const Architecture built = located(arch, [&] { return build_architecture(s); });
-  // And every goal once, so a goal naming an unknown signal fails at load.
-  make_spec_goals(s, built);
   return s;
 }
 
-TuningSpec load_tuning_spec(const std::string& path) { return parse_tuning_spec(read_file(path), path); }
-
-Architecture build_architecture(const TuningSpec& s) {
-  std::vector<std::unique_ptr<Block>> plants;
-  std::vector<std::string> names;
-  const double ts = s.diagram.sample_time;
-  for (const SpecModel& m : s.models) {
-    StateSpace sys = m.model.system;
-    if (!sys.is_discrete()) {
-      DiscretizationOptions opt;
-      opt.method = s.plant.discretization;
-      sys = discretize(sys, ts, opt);
-    }
-    if (s.plant.computation_delay_samples > 0) sys = add_input_delay(sys, s.plant.computation_delay_samples);
-    BlockSpec spec;
-    spec.type = "plant";
-    spec.name = "plant";
-    spec.sample_time = ts;
-    spec.model = sys;
-    plants.push_back(make_block(spec));
-    names.push_back(m.name);
-  }
-  return Architecture(s.diagram, std::move(plants), names);
-}
-
-std::vector<double> frequency_grid_rad_s(const TuningSpec& s) {
-  return frequency_grid_rad_s(s.goal_context.grid, s.diagram.sample_time);
-}
+SpecFile load_spec_file(const std::string& path) { return parse_spec_file(read_file(path), path); }
 
 }  // namespace aerotune

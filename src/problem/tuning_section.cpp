@@ -7,9 +7,9 @@
 #include <limits>
 
 #include "aerotune/core/suggest.hpp"
-#include "spec/tuning_spec_sections.hpp"
+#include "problem/sections.hpp"
 
-namespace aerotune::spec {
+namespace aerotune::problem_detail {
 
 namespace {
 
@@ -87,4 +87,4 @@ void parse_tuning_section(const YamlNode& root, TuningSpec& spec) {
   }
 }
 
-}  // namespace aerotune::spec
+}  // namespace aerotune::problem_detail

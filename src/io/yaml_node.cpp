@@ -1,4 +1,4 @@
-#include "spec/yaml_reader.hpp"
+#include "aerotune/io/yaml_node.hpp"
 
 #include <fmt/format.h>
 
@@ -14,7 +14,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
 
-namespace aerotune::spec {
+namespace aerotune::io {
 
 namespace {
 
@@ -481,4 +481,4 @@ Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_
   return m;
 }
 
-}  // namespace aerotune::spec
+}  // namespace aerotune::io

@@ -1,4 +1,4 @@
-#include "aerotune/spec/gains_file.hpp"
+#include "aerotune/io/gains_file.hpp"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
-#include "spec/yaml_reader.hpp"
+#include "aerotune/io/yaml_node.hpp"
 
 namespace aerotune {
 
@@ -85,7 +85,7 @@ std::string format_gains_file(const GainsFile& g) {
 }
 
 GainsFile parse_gains_file(const std::string& text, const std::string& source) {
-  const spec::YamlNode root = spec::YamlNode::load_string(text, source);
+  const io::YamlNode root = io::YamlNode::load_string(text, source);
   if (!root.is_map()) root.fail("a gains file is a map with 'parameters'");
   root.check_keys({"format", "provenance", "result", "command_filters", "parameters", "goals"});
   GainsFile g;
@@ -121,7 +121,7 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
           {axis, node.required("wn_hz").as_finite_double(), node.required("zeta").as_finite_double()});
     }
   }
-  const spec::YamlNode params = root.required("parameters");
+  const io::YamlNode params = root.required("parameters");
   if (!params.is_map()) params.fail("expected a map of parameter name to value");
   for (const auto& [name, node] : params.entries()) {
     g.parameters.emplace_back(name, node.as_finite_double());
@@ -201,39 +201,6 @@ GainsFile gains_from_architecture(const Architecture& arch) {
       g.command_filters.push_back({loop.name, cf.parameters()[cf.parameter_index("wn")].value,
                                    cf.parameters()[cf.parameter_index("zeta")].value});
     }
-  }
-  return g;
-}
-
-namespace {
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
-
-}  // namespace
-
-GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& architecture,
-                           const TuneOptions& options, const GoalEvaluation& goals) {
-  GainsFile g = gains_from_architecture(architecture);
-  g.spec_path = spec.path;
-  g.spec_hash = spec.hash;
-  g.engine_version = std::string("aerotune ") + AEROTUNE_VERSION;
-  g.seed = options.seed;
-  g.backend = options.backend == TuneBackend::kNlopt
-                  ? fmt::format("nlopt-{}", to_string(options.nlopt_algorithm))
-                  : std::string(to_string(options.backend));
-  g.created_utc = utc_now();
-  if (std::isfinite(goals.soft)) g.soft = goals.soft;
-  if (std::isfinite(goals.hard)) g.hard = goals.hard;
-  g.feasible = goals.feasible;
-  for (const GoalReport& r : goals.goals) {
-    g.goals.push_back({r.name, r.kind, r.model_name, r.hard, r.value});
   }
   return g;
 }

@@ -1,6 +1,6 @@
 // YamlNode: every message names source, line and key path; YAML and JSON
 // read alike.
-#include "spec/yaml_reader.hpp"
+#include "aerotune/io/yaml_node.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 
 #include "aerotune/core/error.hpp"
 
-namespace aerotune::spec {
+namespace aerotune::io {
 namespace {
 
 using ::testing::HasSubstr;
@@ -276,4 +276,4 @@ TEST(YamlReader, Describe) {
 }
 
 }  // namespace
-}  // namespace aerotune::spec
+}  // namespace aerotune::io

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "aerotune/blocks/sum.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
+#include "aerotune/io/spec_file.hpp"
 
 namespace aerotune {
 

@@ -1,6 +1,6 @@
 // Model files: the schema's checks, each error's exact message, and the JSON
 // path against the YAML path.
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

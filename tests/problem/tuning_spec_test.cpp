@@ -9,9 +9,9 @@
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
-#include "aerotune/spec/gains_file.hpp"
-#include "aerotune/spec/tuning_spec.hpp"
-#include "spec/spec_test_helpers.hpp"
+#include "aerotune/io/gains_file.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
+#include "io/io_test_helpers.hpp"
 
 namespace aerotune {
 namespace {

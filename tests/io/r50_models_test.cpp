@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "aerotune/lti/analysis.hpp"
-#include "aerotune/spec/model_file.hpp"
+#include "aerotune/io/model_file.hpp"
 
 namespace aerotune {
 namespace {
