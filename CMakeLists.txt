@@ -34,7 +34,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 include(cmake/AerotuneModule.cmake)
 
 # One static library per module under src/; a module links only the layers below it.
-aerotune_module(core)
+aerotune_module(core DEPS fmt::fmt)
 aerotune_module(kernels)
 aerotune_module(lti DEPS aerotune_core aerotune_kernels fmt::fmt)
 aerotune_module(blocks DEPS aerotune_lti fmt::fmt)

@@ -11,7 +11,7 @@
 #include "kernels/complex_arithmetic.hpp"
 #include "kernels/instruction_sets.hpp"
 #include "kernels/lanes.hpp"
-#include "suggestion.hpp"
+#include "blocks/suggestion.hpp"
 
 // GCC notes at each lane helper's call that a 32-byte vector would be
 // returned differently without AVX: none is, the helpers are always inlined.

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "aerotune/lti/discretize.hpp"
-#include "discretization_derivatives.hpp"
-#include "parameter_list.hpp"
+#include "blocks/discretization_derivatives.hpp"
+#include "blocks/parameter_list.hpp"
 
 namespace aerotune {
 

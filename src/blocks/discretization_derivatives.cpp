@@ -1,4 +1,4 @@
-#include "discretization_derivatives.hpp"
+#include "blocks/discretization_derivatives.hpp"
 
 #include <unsupported/Eigen/MatrixFunctions>
 

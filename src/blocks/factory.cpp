@@ -18,7 +18,7 @@
 #include "aerotune/blocks/saturation.hpp"
 #include "aerotune/blocks/sum.hpp"
 #include "aerotune/core/error.hpp"
-#include "suggestion.hpp"
+#include "blocks/suggestion.hpp"
 
 namespace aerotune {
 

@@ -1,6 +1,6 @@
 #include "aerotune/blocks/feedforward.hpp"
 
-#include "parameter_list.hpp"
+#include "blocks/parameter_list.hpp"
 
 namespace aerotune {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "aerotune/lti/discretize.hpp"
-#include "parameter_list.hpp"
+#include "blocks/parameter_list.hpp"
 
 namespace aerotune {
 

@@ -1,8 +1,7 @@
 #include "aerotune/blocks/pi.hpp"
 
-#include <fmt/format.h>
-
-#include "parameter_list.hpp"
+#include "blocks/integrating_controller.hpp"
+#include "blocks/parameter_list.hpp"
 
 namespace aerotune {
 
@@ -30,23 +29,16 @@ PiBlock::PiBlock(std::string name, double sample_time, std::vector<Parameter> pa
 }
 
 StateSpace PiBlock::build(std::vector<RealizationDerivative>& derivatives) const {
-  const double ts = sample_time();
-  const double kaw = value(kKaw);
-  require(kaw >= 0.0 && kaw * ts < 2.0,
-          fmt::format("kaw = {} 1/s violates 0 <= kaw < 2/Ts = {} 1/s (the anti-windup loop "
-                      "xI[k+1] = (1 - Ts kaw) xI + ... must be stable)",
-                      kaw, 2.0 / ts));
-  Eigen::MatrixXd b(1, 2), d(1, 2);
-  b << ts * value(kKi), ts * kaw;
-  d << value(kKp), 0.0;
-  derivatives[kKp].dd = Eigen::MatrixXd::Zero(1, 2);
-  derivatives[kKp].dd(0, 0) = 1.0;
-  derivatives[kKi].db = Eigen::MatrixXd::Zero(1, 2);
-  derivatives[kKi].db(0, 0) = ts;
-  derivatives[kKaw].db = Eigen::MatrixXd::Zero(1, 2);
-  derivatives[kKaw].db(0, 1) = ts;
-  return StateSpace(Eigen::MatrixXd::Ones(1, 1), b, Eigen::MatrixXd::Ones(1, 1), d, ts,
-                    {{"xI", ""}}, inputs(), outputs());
+  blocks_detail::IntegratingGains g;
+  g.kp = value(kKp);
+  g.ki = value(kKi);
+  g.kaw = value(kKaw);
+  g.kp_index = kKp;
+  g.ki_index = kKi;
+  g.kaw_index = kKaw;
+  const std::string problem = blocks_detail::antiwindup_problem(g.kaw, sample_time());
+  require(problem.empty(), problem);
+  return blocks_detail::integrating_controller(g, sample_time(), inputs(), outputs(), derivatives);
 }
 
 }  // namespace aerotune

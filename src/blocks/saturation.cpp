@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "parameter_list.hpp"
+#include "blocks/parameter_list.hpp"
 
 namespace aerotune {
 

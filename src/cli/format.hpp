@@ -6,7 +6,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+
 #include "aerotune/core/constants.hpp"
+#include "aerotune/core/text.hpp"
 
 namespace aerotune::cli {
 
@@ -17,13 +19,5 @@ using Json = nlohmann::ordered_json;
 inline Json number_or_null(double value) {
   return std::isfinite(value) ? Json(value) : Json(nullptr);
 }
-
-// Text for people: `digits` significant digits, "inf" spelled out.
-inline std::string short_number(double value, int digits = 6) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  return fmt::format("{:.{}g}", value, digits);
-}
-
 
 }  // namespace aerotune::cli

@@ -19,9 +19,11 @@
 #include "aerotune/ident/fsf_estimate.hpp"
 #include "aerotune/ident/relay.hpp"
 #include "aerotune/lti/discretize.hpp"
+#include "aerotune/io/csv_table.hpp"
 #include "aerotune/io/model_file.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "cli/commands.hpp"
+#include "cli/format.hpp"
 #include "cli/output.hpp"
 #include "cli/spec_loop.hpp"
 
@@ -29,10 +31,6 @@ namespace aerotune::cli {
 
 namespace {
 
-using Json = nlohmann::ordered_json;
-
-// JSON has no infinity or NaN: null, with a note where it matters.
-Json number_or_null(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
 std::string number_text(double v, const char* unit) {
   return std::isfinite(v) ? fmt::format("{:.4g}{}", v, unit)
                           : std::string(std::isinf(v) ? "not reached in the record" : "undefined");
@@ -65,75 +63,12 @@ struct Record {
 };
 
 Record read_tuy_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", path));
-  std::string line;
-  int line_no = 0;
-  std::vector<std::string> header;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!trim(line).empty()) {
-      header = split(line, ',');
-      break;
-    }
-  }
-  if (header.empty()) throw InputError(fmt::format("{}: empty file; expected a header t,u,y", path));
-  int col[3] = {-1, -1, -1};
-  const char* names[3] = {"t", "u", "y"};
-  for (int c = 0; c < 3; ++c) {
-    for (std::size_t j = 0; j < header.size(); ++j) {
-      if (header[j] == names[c]) col[c] = static_cast<int>(j);
-    }
-    if (col[c] < 0) {
-      // Suggest only among columns that are not t, u or y themselves.
-      std::vector<std::string> others;
-      for (const auto& h : header) {
-        if (h != "t" && h != "u" && h != "y") others.push_back(h);
-      }
-      const std::string hint = did_you_mean(names[c], others);
-      throw InputError(fmt::format("{}:{}: header has no column '{}'{}; expected a header naming "
-                                   "t,u,y (got '{}')", path, line_no, names[c], hint, trim(line)));
-    }
-  }
-  std::vector<double> t, u, y;
-  int last_data_line = line_no;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (trim(line).empty()) continue;
-    const std::vector<std::string> f = split(line, ',');
-    if (f.size() != header.size()) {
-      throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path, line_no, f.size(),
-                                   header.size()));
-    }
-    double v[3];
-    for (int c = 0; c < 3; ++c) {
-      const std::string& text = f[static_cast<std::size_t>(col[c])];
-      char* end = nullptr;
-      v[c] = std::strtod(text.c_str(), &end);
-      if (text.empty() || end != text.c_str() + text.size()) {
-        throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a number", path, line_no,
-                                     names[c], text));
-      }
-      if (!std::isfinite(v[c])) {
-        throw InputError(fmt::format("{}:{}: column '{}': {} is not a finite number", path,
-                                     line_no, names[c], text));
-      }
-    }
-    if (!t.empty() && !(v[0] > t.back())) {
-      throw InputError(fmt::format("{}:{}: t = {} does not increase (previous t = {})", path,
-                                   line_no, f[static_cast<std::size_t>(col[0])],
-                                   format_exact(t.back())));
-    }
-    t.push_back(v[0]);
-    u.push_back(v[1]);
-    y.push_back(v[2]);
-    last_data_line = line_no;
-  }
+  const CsvTable table = read_csv_table(path, {"t", "u", "y"}, "t");
   Record r;
-  r.last_line = last_data_line;
-  r.t = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
-  r.u = Eigen::Map<const Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size()));
-  r.y = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
+  r.t = table.columns[0];
+  r.u = table.columns[1];
+  r.y = table.columns[2];
+  r.last_line = table.rows() > 0 ? table.lines.back() : table.header_line;
   return r;
 }
 

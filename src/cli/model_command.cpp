@@ -18,6 +18,7 @@
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/io/model_file.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "cli/format.hpp"
 #include "cli/commands.hpp"
 #include "cli/frequency_grid.hpp"
 #include "cli/output.hpp"
@@ -25,25 +26,6 @@
 namespace aerotune::cli {
 
 namespace {
-
-using Json = nlohmann::ordered_json;
-
-// A finite number, or null: JSON has no infinity, and a made-up stand-in
-// would be worse. Callers add a note saying why a value is null.
-Json number_or_null(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
-
-// Text for people: 6 significant digits, "inf" spelled out.
-std::string short_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  return fmt::format("{:.6g}", value);
-}
-
-std::string join(const std::vector<std::string>& items, const char* separator = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i > 0 ? separator : "") + items[i];
-  return out;
-}
 
 void emit(const std::string& content, const std::string& output_path) {
   write_file_atomically(output_path.empty() ? "-" : output_path, content);

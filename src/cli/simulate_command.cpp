@@ -24,6 +24,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
+#include "aerotune/io/csv_table.hpp"
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
@@ -121,7 +122,7 @@ Manoeuvre manoeuvre_from_args(const SimulateArgs& a, const std::string& axis,
           "command itself, in the command's units ({})",
           unit.empty() ? "unknown" : unit));
     }
-    m.table = read_command_csv(a.csv_command);
+    m.table = read_command_table(a.csv_command);
     return m;
   }
   if (!a.csv_command.empty()) throw InputError("--csv-command is only used with --manoeuvre csv");

@@ -9,25 +9,13 @@
 #include <sstream>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/core/text.hpp"
 #include "aerotune/export/difference_equation.hpp"
 #include "export/writers.hpp"
 
 namespace aerotune::export_detail {
 
 namespace {
-
-// Human-readable number for comments: 6 significant digits, inf spelled out.
-std::string short_number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.6g}", v);
-}
-
-std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
-  return out;
-}
 
 std::string signal_list(const Architecture& arch, const std::vector<int>& signals) {
   std::vector<std::string> names;

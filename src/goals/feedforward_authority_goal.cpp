@@ -7,7 +7,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
-#include "frequency_peaks.hpp"
+#include "goals/pieces.hpp"
 
 namespace aerotune {
 

@@ -1,4 +1,4 @@
-#include "frequency_peaks.hpp"
+#include "goals/frequency_peaks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -55,23 +55,6 @@ PeakScratch& scratch() {
 }
 
 }  // namespace
-
-void set_inactive(GoalPiece& piece, int n) {
-  piece.value = 0.0;
-  piece.active = false;
-  piece.gradient.setZero(n);
-}
-
-void finish_value(GoalValue& value) {
-  double best = 0.0;
-  bool any = false;
-  for (const GoalPiece& p : value.pieces) {
-    if (!p.active) continue;
-    best = any ? std::max(best, p.value) : p.value;
-    any = true;
-  }
-  value.value = best;
-}
 
 ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& measure, int model,
                                  int k, bool gradient, GoalPiece* pieces) {
@@ -198,30 +181,24 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   std::sort(candidates.begin(), candidates.end(), larger);
 
   ChannelPeaks result;
-  Eigen::VectorXcd dh;
-  for (int i = 0; i < k; ++i) {
-    GoalPiece& piece = pieces[i];
-    if (i >= static_cast<int>(candidates.size())) {
-      set_inactive(piece, np);
-      continue;
-    }
-    const Candidate& c = candidates[i];
-    piece.value = c.value;
-    piece.active = true;
-    piece.gradient.setZero(np);
-    if (i == 0) {
-      result.peak_rad_s = c.w;
-      result.peak_value = c.value;
-    }
-    if (!gradient) continue;
-    std::complex<double> h;
-    context.derivatives_at(measure.channel, model, c.w, h, dh);
-    const std::complex<double> e = h - measure.offset;
-    const double mag = std::abs(e);
-    if (!(mag > 0.0)) continue;  // |h - offset| = 0: not differentiable, zero gradient
-    const double factor = inverse_bound(c.segment, c.w) / mag;
-    piece.gradient = factor * (e.real() * dh.real().array() + e.imag() * dh.imag().array()).matrix();
+  if (!candidates.empty() && k > 0) {
+    result.peak_rad_s = candidates[0].w;
+    result.peak_value = candidates[0].value;
   }
+  Eigen::VectorXcd dh;
+  fill_top_pieces(
+      k, np, static_cast<int>(candidates.size()), gradient, pieces,
+      [&](int i) { return candidates[i].value; },
+      [&](int i, Eigen::VectorXd& g) {
+        const Candidate& c = candidates[i];
+        std::complex<double> h;
+        context.derivatives_at(measure.channel, model, c.w, h, dh);
+        const std::complex<double> e = h - measure.offset;
+        const double mag = std::abs(e);
+        if (!(mag > 0.0)) return;  // |h - offset| = 0: not differentiable, zero gradient
+        const double factor = inverse_bound(c.segment, c.w) / mag;
+        g = factor * (e.real() * dh.real().array() + e.imag() * dh.imag().array()).matrix();
+      });
   return result;
 }
 

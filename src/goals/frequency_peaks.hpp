@@ -10,12 +10,19 @@
 //   df/dp = Re(conj(h - offset) dh/dp) / (|h - offset| B(w)).
 #pragma once
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <complex>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "aerotune/goals/bound_profile.hpp"
 #include "aerotune/goals/goal.hpp"
 #include "aerotune/goals/goal_context.hpp"
+#include "aerotune/core/constants.hpp"
+#include "goals/pieces.hpp"
 
 namespace aerotune::goals_detail {
 
@@ -37,10 +44,34 @@ struct ChannelPeaks {
 ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& measure, int model,
                                  int k, bool gradient, GoalPiece* pieces);
 
-// Sets a piece inactive: value 0, zero gradient of size n.
-void set_inactive(GoalPiece& piece, int n);
-
-// Fills value.value (max over active pieces, 0 when none), for reports.
-void finish_value(GoalValue& value);
+// A frequency-domain goal's values on each of `models`: channel c's k
+// pieces at pieces[c k, c k + k) from peaks(c, model, pieces) (a
+// ChannelPeaks), the goal's value the largest piece, its `where` the label
+// of the channel with the largest peak and that peak's frequency.
+template <typename Peaks, typename Label>
+void evaluate_channels(const std::vector<int>& models, int num_channels, int k, Peaks peaks,
+                       Label label, std::vector<GoalValue>& out) {
+  out.resize(models.size());
+  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    GoalValue& v = out[mi];
+    v.model = models[mi];
+    v.pieces.resize(static_cast<std::size_t>(num_channels) * k);
+    double best = -1.0, best_w = std::numeric_limits<double>::quiet_NaN();
+    int best_channel = -1;
+    for (int c = 0; c < num_channels; ++c) {
+      const ChannelPeaks p = peaks(c, v.model, v.pieces.data() + static_cast<std::size_t>(c) * k);
+      if (p.peak_value > best) {
+        best = p.peak_value;
+        best_w = p.peak_rad_s;
+        best_channel = c;
+      }
+    }
+    finish_value(v);
+    v.frequency_hz = best_w / kTwoPi;
+    v.where = std::isfinite(best_w)
+                  ? fmt::format("{} at {:.4g} Hz", label(best_channel), v.frequency_hz)
+                  : std::string();
+  }
+}
 
 }  // namespace aerotune::goals_detail

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "aerotune/core/error.hpp"
-#include "frequency_peaks.hpp"
+#include "goals/frequency_peaks.hpp"
 
 namespace aerotune {
 
@@ -50,32 +50,16 @@ class GainGoal final : public Goal {
   void evaluate(GoalContext& context, bool gradient, std::vector<GoalValue>& out) const override {
     std::vector<int> channels;
     for (const GainPair& pair : pairs_) channels.push_back(context.frequency_channel(pair.from, pair.to));
-    out.resize(models().size());
-    const int k = config_.peaks;
-    for (std::size_t mi = 0; mi < models().size(); ++mi) {
-      GoalValue& v = out[mi];
-      v.model = models()[mi];
-      v.pieces.resize(pieces_per_model());
-      double best = -1.0, best_w = std::numeric_limits<double>::quiet_NaN();
-      int best_pair = -1;
-      for (std::size_t p = 0; p < pairs_.size(); ++p) {
-        goals_detail::ChannelMeasure measure;
-        measure.channel = channels[p];
-        measure.scale = inverse_bound_;
-        const auto peaks = goals_detail::channel_peak_pieces(context, measure, v.model, k, gradient,
-                                                             v.pieces.data() + p * k);
-        if (peaks.peak_value > best) {
-          best = peaks.peak_value;
-          best_w = peaks.peak_rad_s;
-          best_pair = static_cast<int>(p);
-        }
-      }
-      goals_detail::finish_value(v);
-      v.frequency_hz = best_w / (2.0 * M_PI);
-      v.where = std::isfinite(best_w) ? fmt::format("{} -> {} at {:.4g} Hz", pairs_[best_pair].from,
-                                                    pairs_[best_pair].to, v.frequency_hz)
-                                      : std::string();
-    }
+    goals_detail::evaluate_channels(
+        models(), static_cast<int>(pairs_.size()), config_.peaks,
+        [&](int c, int model, GoalPiece* pieces) {
+          goals_detail::ChannelMeasure measure;
+          measure.channel = channels[c];
+          measure.scale = inverse_bound_;
+          return goals_detail::channel_peak_pieces(context, measure, model, config_.peaks,
+                                                   gradient, pieces);
+        },
+        [&](int c) { return pairs_[c].from + " -> " + pairs_[c].to; }, out);
   }
 
  private:

@@ -7,7 +7,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/margins.hpp"
-#include "frequency_peaks.hpp"
+#include "goals/frequency_peaks.hpp"
 
 namespace aerotune {
 
@@ -65,41 +65,20 @@ class MarginsGoal final : public Goal {
   void evaluate(GoalContext& context, bool gradient, std::vector<GoalValue>& out) const override {
     std::vector<int> channels;
     for (const auto& point : points_) channels.push_back(context.frequency_channel(point, point));
-    out.resize(models().size());
-    const int k = config_.peaks;
-    for (std::size_t mi = 0; mi < models().size(); ++mi) {
-      GoalValue& v = out[mi];
-      v.model = models()[mi];
-      v.pieces.resize(pieces_per_model());
-      double best = -1.0, best_w = std::numeric_limits<double>::quiet_NaN();
-      int best_point = -1;
-      for (std::size_t p = 0; p < points_.size(); ++p) {
-        GoalPiece* pieces = v.pieces.data() + p * k;
-        double peak_value = 0.0, peak_w = std::numeric_limits<double>::quiet_NaN();
-        if (config_.method == MarginsMethod::kDisk) {
-          goals_detail::ChannelMeasure measure;
-          measure.channel = channels[p];
-          measure.offset = 0.5;
-          measure.scale = alpha_;
-          const auto peaks =
-              goals_detail::channel_peak_pieces(context, measure, v.model, k, gradient, pieces);
-          peak_value = peaks.peak_value;
-          peak_w = peaks.peak_rad_s;
-        } else {
-          classical_pieces(context, channels[p], v.model, gradient, pieces, peak_value, peak_w);
-        }
-        if (peak_value > best) {
-          best = peak_value;
-          best_w = peak_w;
-          best_point = static_cast<int>(p);
-        }
-      }
-      goals_detail::finish_value(v);
-      v.frequency_hz = best_w / (2.0 * M_PI);
-      v.where = std::isfinite(best_w)
-                    ? fmt::format("{} at {:.4g} Hz", points_[best_point], v.frequency_hz)
-                    : std::string();
-    }
+    goals_detail::evaluate_channels(
+        models(), static_cast<int>(points_.size()), config_.peaks,
+        [&](int c, int model, GoalPiece* pieces) {
+          if (config_.method == MarginsMethod::kDisk) {
+            goals_detail::ChannelMeasure measure;
+            measure.channel = channels[c];
+            measure.offset = 0.5;
+            measure.scale = alpha_;
+            return goals_detail::channel_peak_pieces(context, measure, model, config_.peaks,
+                                                     gradient, pieces);
+          }
+          return classical_pieces(context, channels[c], model, gradient, pieces);
+        },
+        [&](int c) { return points_[c]; }, out);
   }
 
  private:
@@ -112,8 +91,8 @@ class MarginsGoal final : public Goal {
     bool band_edge;        // w = 0 or Nyquist: the crossover does not move
   };
 
-  void classical_pieces(GoalContext& context, int channel, int model, bool gradient,
-                        GoalPiece* pieces, double& peak_value, double& peak_w) const {
+  goals_detail::ChannelPeaks classical_pieces(GoalContext& context, int channel, int model,
+                                              bool gradient, GoalPiece* pieces) const {
     const double ts = context.sample_time();
     const double nyquist = M_PI / ts;
     const int np = context.num_tunables();
@@ -146,24 +125,16 @@ class MarginsGoal final : public Goal {
     std::sort(terms.begin(), terms.end(), [](const Term& a, const Term& b) {
       return a.value > b.value || (a.value == b.value && a.w < b.w);
     });
-    peak_value = 0.0;
-    peak_w = std::numeric_limits<double>::quiet_NaN();
-    for (int i = 0; i < config_.peaks; ++i) {
-      GoalPiece& piece = pieces[i];
-      if (i >= static_cast<int>(terms.size())) {
-        goals_detail::set_inactive(piece, np);
-        continue;
-      }
-      const Term& t = terms[i];
-      piece.value = t.value;
-      piece.active = true;
-      piece.gradient.setZero(np);
-      if (i == 0) {
-        peak_value = t.value;
-        peak_w = t.w;
-      }
-      if (gradient) crossover_gradient(context, channel, model, t, piece.gradient);
+    goals_detail::ChannelPeaks peaks;
+    if (!terms.empty() && config_.peaks > 0) {
+      peaks.peak_value = terms[0].value;
+      peaks.peak_rad_s = terms[0].w;
     }
+    goals_detail::fill_top_pieces(
+        config_.peaks, np, static_cast<int>(terms.size()), gradient, pieces,
+        [&](int i) { return terms[i].value; },
+        [&](int i, Eigen::VectorXd& g) { crossover_gradient(context, channel, model, terms[i], g); });
+    return peaks;
   }
 
   // d term / d p. With l = log L: l_p = L_p / L, L_p = -S_p / S^2; the

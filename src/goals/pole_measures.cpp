@@ -1,10 +1,10 @@
-#include "pole_measures.hpp"
+#include "goals/pole_measures.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "frequency_peaks.hpp"
+#include "goals/pieces.hpp"
 
 namespace aerotune::goals_detail {
 
@@ -69,31 +69,25 @@ WorstPole pole_pieces(GoalContext& context, int model, const PoleMeasureSpec& sp
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Candidate& a, const Candidate& b) { return a.value > b.value; });
   WorstPole worst;
-  Eigen::VectorXcd dz;
-  for (int i = 0; i < k; ++i) {
-    GoalPiece& piece = pieces[i];
-    if (i >= static_cast<int>(candidates.size())) {
-      set_inactive(piece, np);
-      continue;
-    }
-    const Candidate& c = candidates[i];
-    piece.value = c.value;
-    piece.active = true;
-    piece.gradient.setZero(np);
-    if (i == 0) {
-      worst.value = c.value;
-      worst.s = c.s;
-      worst.found = true;
-    }
-    if (!gradient) continue;
-    if (!context.eigenvalue_derivative(model, c.index, dz)) continue;
-    const cd g = measure_gradient(spec, c.s);
-    const cd zi = z(c.index);
-    for (int j = 0; j < np; ++j) {
-      const cd ds = dz(j) / (zi * ts);
-      piece.gradient(j) = (std::conj(g) * ds).real();
-    }
+  if (!candidates.empty() && k > 0) {
+    worst.value = candidates[0].value;
+    worst.s = candidates[0].s;
+    worst.found = true;
   }
+  Eigen::VectorXcd dz;
+  fill_top_pieces(
+      k, np, static_cast<int>(candidates.size()), gradient, pieces,
+      [&](int i) { return candidates[i].value; },
+      [&](int i, Eigen::VectorXd& gradient_of_piece) {
+        const Candidate& c = candidates[i];
+        if (!context.eigenvalue_derivative(model, c.index, dz)) return;
+        const cd g = measure_gradient(spec, c.s);
+        const cd zi = z(c.index);
+        for (int j = 0; j < np; ++j) {
+          const cd ds = dz(j) / (zi * ts);
+          gradient_of_piece(j) = (std::conj(g) * ds).real();
+        }
+      });
   return worst;
 }
 

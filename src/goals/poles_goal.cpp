@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "aerotune/core/error.hpp"
-#include "frequency_peaks.hpp"
-#include "pole_measures.hpp"
+#include "goals/pieces.hpp"
+#include "goals/pole_measures.hpp"
 
 namespace aerotune {
 

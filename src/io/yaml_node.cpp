@@ -13,6 +13,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "aerotune/core/text.hpp"
 
 namespace aerotune::io {
 
@@ -111,15 +112,6 @@ std::string parse_number(const YAML::Node& node, const std::string& what, double
     return fmt::format("expected {}, got '{}'", what, text);
   }
   return {};
-}
-
-std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += items[i];
-  }
-  return out;
 }
 
 std::string plural(std::size_t count, const char* noun) {

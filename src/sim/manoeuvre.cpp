@@ -73,53 +73,6 @@ double Manoeuvre::value(double t) const {
   return 0.0;
 }
 
-std::vector<std::pair<double, double>> read_command_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the command file", path));
-  std::vector<std::pair<double, double>> points;
-  std::string line;
-  int number = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    if (!header) {
-      std::string h = line;
-      h.erase(std::remove_if(h.begin(), h.end(), [](char c) { return c == ' ' || c == '\t'; }),
-              h.end());
-      if (h != "t,value") {
-        throw InputError(
-            fmt::format("{}:{}: the header must be 't,value', got '{}'", path, number, line));
-      }
-      header = true;
-      continue;
-    }
-    const auto comma = line.find(',');
-    double t = 0.0, v = 0.0;
-    bool ok = comma != std::string::npos && line.find(',', comma + 1) == std::string::npos;
-    if (ok) {
-      std::istringstream a(line.substr(0, comma)), b(line.substr(comma + 1));
-      ok = static_cast<bool>(a >> t) && static_cast<bool>(b >> v);
-      std::string rest;
-      ok = ok && !(a >> rest) && !(b >> rest) && std::isfinite(t) && std::isfinite(v);
-    }
-    if (!ok) {
-      throw InputError(fmt::format("{}:{}: expected two finite numbers 't,value', got '{}'", path,
-                                   number, line));
-    }
-    if (!points.empty() && !(t > points.back().first)) {
-      throw InputError(fmt::format("{}:{}: t = {} is not after the previous t = {}", path, number,
-                                   t, points.back().first));
-    }
-    points.emplace_back(t, v);
-  }
-  if (!header)
-    throw InputError(fmt::format("{}: empty command file (expected header 't,value')", path));
-  if (points.empty()) throw InputError(fmt::format("{}: no command points after the header", path));
-  return points;
-}
-
 Eigen::MatrixXd manoeuvre_inputs(const Diagram& diagram, const std::string& axis,
                                  const Manoeuvre& m, int samples) {
   m.validate();

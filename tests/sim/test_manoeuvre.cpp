@@ -55,46 +55,14 @@ TEST(Manoeuvre, ThreeTwoOneOne) {
   expect_column(manoeuvre_inputs(two_axes(0.5), "roll", m, 9), 0, {1, 1, 1, -1, -1, 1, -1, 0, 0});
 }
 
-TEST(Manoeuvre, CsvTableIsLinearlyInterpolatedAndHeldAtTheEnds) {
-  const std::string path = ::testing::TempDir() + "aerotune_manoeuvre.csv";
-  {
-    std::ofstream f(path);
-    f << "t,value\n0.5,0\n1.5,2\n2.5,2\n3.0,-1\n";
-  }
+TEST(Manoeuvre, TableIsLinearlyInterpolatedAndHeldAtTheEnds) {
   Manoeuvre m;
   m.kind = ManoeuvreKind::kTable;
-  m.table = read_command_csv(path);
-  ASSERT_EQ(m.table.size(), 4u);
+  m.table = {{0.5, 0.0}, {1.5, 2.0}, {2.5, 2.0}, {3.0, -1.0}};
   const Eigen::MatrixXd u = manoeuvre_inputs(two_axes(0.25), "roll", m, 14);
   const std::vector<double> want = {0,   0,   0,   0.5, 1.0, 1.5,  2.0,
                                     2.0, 2.0, 2.0, 2.0, 0.5, -1.0, -1.0};
   for (std::size_t k = 0; k < want.size(); ++k) EXPECT_NEAR(u(k, 0), want[k], 1e-15) << k;
-  std::remove(path.c_str());
-}
-
-TEST(Manoeuvre, BadCsvNamesFileAndLine) {
-  const std::string path = ::testing::TempDir() + "aerotune_manoeuvre_bad.csv";
-  {
-    std::ofstream f(path);
-    f << "t,value\n0,1\n1,x\n";
-  }
-  try {
-    read_command_csv(path);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ":3:"), std::string::npos) << e.what();
-  }
-  {
-    std::ofstream f(path);
-    f << "time,value\n0,1\n";
-  }
-  EXPECT_THROW(read_command_csv(path), InputError);
-  {
-    std::ofstream f(path);
-    f << "t,value\n1,1\n1,2\n";
-  }
-  EXPECT_THROW(read_command_csv(path), InputError);
-  std::remove(path.c_str());
 }
 
 TEST(Manoeuvre, UnknownAxisSuggestsTheNearest) {

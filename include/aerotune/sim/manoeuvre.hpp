@@ -34,10 +34,6 @@ struct Manoeuvre {
   double value(double t) const;
 };
 
-// Reads a command table from a CSV file: header "t,value", then one row of
-// two numbers per line. Throws InputError naming the file and line.
-std::vector<std::pair<double, double>> read_command_csv(const std::string& path);
-
 // The exogenous input sequence (samples x diagram.inputs) for manoeuvre `m`
 // on the command signal of loop `axis` (every other input zero), sampled at
 // t_k = k diagram.sample_time, k = 0..samples-1. Throws InputError for an

@@ -1,0 +1,24 @@
+#include "goals/pieces.hpp"
+
+#include <algorithm>
+
+namespace aerotune::goals_detail {
+
+void set_inactive(GoalPiece& piece, int n) {
+  piece.value = 0.0;
+  piece.active = false;
+  piece.gradient.setZero(n);
+}
+
+void finish_value(GoalValue& value) {
+  double best = 0.0;
+  bool any = false;
+  for (const GoalPiece& p : value.pieces) {
+    if (!p.active) continue;
+    best = any ? std::max(best, p.value) : p.value;
+    any = true;
+  }
+  value.value = best;
+}
+
+}  // namespace aerotune::goals_detail

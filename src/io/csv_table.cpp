@@ -1,0 +1,156 @@
+#include "aerotune/io/csv_table.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
+#include "aerotune/core/text.hpp"
+
+namespace aerotune {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos
+                                                                     : comma - start)));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+CsvColumn parse_column(const std::string& field) {
+  CsvColumn c;
+  const auto open = field.find('[');
+  if (open != std::string::npos && !field.empty() && field.back() == ']') {
+    c.name = trim(field.substr(0, open));
+    c.unit = field.substr(open + 1, field.size() - open - 2);
+  } else {
+    c.name = field;
+  }
+  return c;
+}
+
+// The shortest text that reads back to the same double.
+std::string exact(double v) { return fmt::format("{}", v); }
+
+}  // namespace
+
+CsvTable parse_csv_table(const std::string& text, const std::string& source,
+                         const std::vector<std::string>& names, const std::string& increasing) {
+  CsvTable table;
+  table.path = source;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  const auto next_line = [&]() {
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 BOM
+      if (!trim(line).empty()) return true;
+    }
+    return false;
+  };
+  const std::string expected = join(names, ",");
+  if (!next_line()) {
+    throw InputError(fmt::format("{}: empty file; expected a header naming {}", source, expected));
+  }
+  table.header_line = line_no;
+  std::vector<std::string> header_names;
+  for (const std::string& field : split_fields(line)) {
+    table.header.push_back(parse_column(field));
+    header_names.push_back(table.header.back().name);
+  }
+  std::vector<int> index;
+  for (const std::string& name : names) {
+    const auto it = std::find(header_names.begin(), header_names.end(), name);
+    if (it == header_names.end()) {
+      // Suggest only among columns not requested themselves.
+      std::vector<std::string> others;
+      for (const auto& h : header_names) {
+        if (std::find(names.begin(), names.end(), h) == names.end()) others.push_back(h);
+      }
+      throw InputError(fmt::format("{}:{}: header has no column '{}'{}; expected a header naming "
+                                   "{} (got '{}')",
+                                   source, line_no, name, did_you_mean(name, others), expected,
+                                   trim(line)));
+    }
+    index.push_back(static_cast<int>(it - header_names.begin()));
+  }
+  const int order =
+      increasing.empty()
+          ? -1
+          : static_cast<int>(std::find(names.begin(), names.end(), increasing) - names.begin());
+  std::vector<std::vector<double>> values(names.size());
+  while (next_line()) {
+    const std::vector<std::string> f = split_fields(line);
+    if (f.size() != table.header.size()) {
+      throw InputError(fmt::format("{}:{}: {} fields, the header has {}", source, line_no, f.size(),
+                                   table.header.size()));
+    }
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const std::string& field = f[static_cast<std::size_t>(index[c])];
+      char* end = nullptr;
+      const double v = std::strtod(field.c_str(), &end);
+      if (field.empty() || end != field.c_str() + field.size()) {
+        throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a number", source, line_no,
+                                     names[c], field));
+      }
+      if (!std::isfinite(v)) {
+        throw InputError(fmt::format("{}:{}: column '{}': {} is not a finite number", source,
+                                     line_no, names[c], field));
+      }
+      if (static_cast<int>(c) == order && !values[c].empty() && !(v > values[c].back())) {
+        throw InputError(fmt::format("{}:{}: {} = {} does not increase (previous {} = {})", source,
+                                     line_no, names[c], field, names[c], exact(values[c].back())));
+      }
+      values[c].push_back(v);
+    }
+    table.lines.push_back(line_no);
+  }
+  for (auto& column : values) {
+    table.columns.push_back(
+        Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size())));
+  }
+  return table;
+}
+
+CsvTable read_csv_table(const std::string& path, const std::vector<std::string>& names,
+                        const std::string& increasing) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open file", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_csv_table(text.str(), path, names, increasing);
+}
+
+std::vector<std::pair<double, double>> read_command_table(const std::string& path) {
+  const CsvTable table = read_csv_table(path, {"t", "value"}, "t");
+  if (table.rows() == 0) {
+    throw InputError(fmt::format("{}:{}: no command points after the header", path,
+                                 table.header_line));
+  }
+  std::vector<std::pair<double, double>> points;
+  for (Eigen::Index k = 0; k < table.rows(); ++k) {
+    points.emplace_back(table.columns[0](k), table.columns[1](k));
+  }
+  return points;
+}
+
+}  // namespace aerotune
