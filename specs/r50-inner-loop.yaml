@@ -1,5 +1,5 @@
 # The reference tuning problem, exactly as fixed in
-# ../shared/reference/tuning-problem.md ("The reference spec, exactly"):
+# docs/reference/tuning-problem.md ("The reference spec, exactly"):
 # the discrete (100 Hz) cascaded inner loop of a small helicopter around the
 # identified R-50 hover model and two variants spanning the rotor's
 # identification uncertainty. One gain set for all three models.
@@ -98,18 +98,18 @@ goals:
     low_frequency_hz: 0.05
   - kind: gain                    # max |FF| <= 29.5 dB, each axis's feedforward filter
     name: feedforward-gain
-    loops: [roll, pitch, yaw, heave]
+    axes: [roll, pitch, yaw, heave]
     bound_db: 29.5
   - kind: feedforward_authority   # |u_ff| <= 0.3 of the half-range for a 1-unit command step
     name: feedforward-authority
-    loops: [roll, pitch, yaw, heave]
+    axes: [roll, pitch, yaw, heave]
     step_size: 1
     fraction: 0.3
   - kind: stability               # every closed-loop pole decays at >= 0.01 1/s
     min_decay: 0.01
   - kind: step_tracking           # soft: gap to the command filter's own output, 3 s
     name: step-tracking
-    loops: [roll, pitch, yaw, heave]
+    axes: [roll, pitch, yaw, heave]
     horizon_s: 3
 
 tuning:

@@ -56,7 +56,7 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
 
   // Command steps.
   const int steps = static_cast<int>(std::llround(options.step_horizon_s / ts)) + 1;
-  for (const LoopSpec& loop : d.loops) {
+  for (const AxisSpec& loop : d.axes) {
     if (loop.command.empty()) continue;
     for (int m = 0; m < arch.num_models(); ++m) {
       const StateSpace cl = arch.closed_loop(m, {loop.command}, {loop.controlled, loop.actuator});

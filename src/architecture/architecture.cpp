@@ -17,11 +17,11 @@ Diagram::Diagram(const Diagram& other)
       plant_outputs(other.plant_outputs),
       inputs(other.inputs),
       analysis_points(other.analysis_points),
-      loops(other.loops) {
+      axes(other.axes) {
   blocks.reserve(other.blocks.size());
   for (const auto& b : other.blocks) {
     blocks.push_back({b.block ? b.block->clone() : nullptr, b.input_signals, b.output_signals,
-                      b.group});
+                      b.axis});
   }
 }
 
@@ -173,8 +173,8 @@ void Architecture::Impl::compile() {
     plant_in_sig.push_back(require_driven(name, fmt::format("plant input '{}'", name)));
   }
   for (const auto& name : d.analysis_points) find_signal(name, "analysis point");
-  for (const auto& loop : d.loops) {
-    const std::string ctx = fmt::format("loop '{}'", loop.name);
+  for (const auto& loop : d.axes) {
+    const std::string ctx = fmt::format("axis '{}'", loop.name);
     for (const std::string* s : {&loop.command, &loop.controlled, &loop.reference, &loop.actuator,
                                  &loop.feedforward_output, &loop.feedforward_input}) {
       if (!s->empty()) find_signal(*s, ctx);
@@ -183,7 +183,7 @@ void Architecture::Impl::compile() {
   // Parameters: "<group>.<name>", unique.
   for (std::size_t b = 0; b < d.blocks.size(); ++b) {
     const auto& inst = d.blocks[b];
-    const std::string prefix = inst.group.empty() ? inst.block->name() : inst.group;
+    const std::string prefix = inst.axis.empty() ? inst.block->name() : inst.axis;
     const auto& ps = inst.block->parameters();
     for (std::size_t l = 0; l < ps.size(); ++l) {
       ParameterRef ref{prefix + "." + ps[l].name, static_cast<int>(b), static_cast<int>(l)};

@@ -35,7 +35,7 @@ class DiagramBuilder {
     spec.sample_time = ts_;
     spec.parameters = std::move(params);
     spec.signs = std::move(signs);
-    spec.context = context;
+    spec.location = context;
     diagram_.blocks.push_back({make_block(spec), std::move(ins), std::move(outs), group});
   }
 
@@ -86,7 +86,7 @@ std::vector<ParameterOverride> for_block(const CascadedAxis& axis,
       if (o.lower) d.lower = o.lower;
       if (o.upper) d.upper = o.upper;
       if (!o.unit.empty()) d.unit = o.unit;
-      d.context = o.context;
+      d.location = o.location;
       merged = true;
     }
     if (!merged) defaults.push_back(o);
@@ -115,7 +115,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
   };
 
   for (const CascadedAxis& axis : spec.axes) {
-    const std::string where = axis.context.empty() ? "axis '" + axis.name + "'" : axis.context;
+    const std::string where = axis.location.empty() ? "axis '" + axis.name + "'" : axis.location;
     if (axis.name.empty()) throw InputError(where + ": axis needs a name");
     if (!names.insert(axis.name).second) {
       throw InputError(fmt::format("{}: axis '{}' appears twice", where, axis.name));
@@ -141,7 +141,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
               {p + "ref", attitude ? p + "rate_ref_cf" : std::string()},
               for_block(axis, {fixed("wn", axis.wn_hz), fixed("zeta", axis.zeta)}, {"wn", "zeta"},
                         used),
-              {}, axis.context);
+              {}, axis.location);
     std::string rate_ref = p + "ref";
     if (attitude) {
       rate_ref = p + "rate_ref";
@@ -157,7 +157,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
                           {tunable({"kP", 0.1, 0.0, 10.0}), tunable({"kI", 0.05, 0.0, 10.0}),
                            tunable({"kD", 0.05, 0.0, 5.0}), fixed("kaw", spec.antiwindup_gain)},
                           {"kP", "kI", "kD", "kaw"}, used),
-                {}, axis.context);
+                {}, axis.location);
       read_output(axis.angle);
     } else {
       build.add("sum", p + "e", "", {p + "ref", axis.rate}, {p + "e"}, {}, {1, -1});
@@ -166,7 +166,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
                           {tunable({"kP", 0.1, 0.0, 10.0}), tunable({"kI", 0.05, 0.0, 10.0}),
                            fixed("kaw", spec.antiwindup_gain)},
                           {"kP", "kI", "kaw"}, used),
-                {}, axis.context);
+                {}, axis.location);
     }
     read_output(axis.rate);
     build.add("feedforward", p + "ff", axis.name, {rate_ref}, {p + "u_ff"},
@@ -174,7 +174,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
                         {tunable({"a", 0.0, -0.99, 0.99}), tunable({"b", 0.0, -0.99, 0.99}),
                          tunable({"c", 0.0, -10.0, 10.0})},
                         {"a", "b", "c"}, used),
-              {}, axis.context);
+              {}, axis.location);
     build.add("sum", p + "u_sum", "", {p + "u_fb", p + "u_ff"}, {p + "u_c"}, {}, {1, 1});
     std::string before_sign = p + "u_c";
     if (axis.notch) {
@@ -184,7 +184,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
                           {fixed("wz", n.wz_rad_s), fixed("zz", n.zz), fixed("wp", n.wp_rad_s),
                            fixed("zp", n.zp)},
                           {"wz", "zz", "wp", "zp"}, used),
-                {}, axis.context);
+                {}, axis.location);
       before_sign = p + "u_notch";
     }
     build.add("gain", p + "sign", "", {before_sign}, {p + "u_cmd"}, {fixed("k", axis.sign)});
@@ -205,13 +205,13 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
         for (const char* n : {"wz", "zz", "wp", "zp"}) known.push_back(n);
       }
       throw InputError(fmt::format("{}: axis '{}' has no parameter '{}'{}",
-                                   o.context.empty() ? where : o.context, axis.name, o.name,
+                                   o.location.empty() ? where : o.location, axis.name, o.name,
                                    did_you_mean(o.name, known)));
     }
 
     d.plant_inputs.push_back(axis.actuator);
     d.analysis_points.push_back(axis.actuator);
-    LoopSpec loop;
+    AxisSpec loop;
     loop.name = axis.name;
     loop.command = p + "cmd";
     loop.controlled = attitude ? axis.angle : axis.rate;
@@ -221,7 +221,7 @@ Diagram expand_cascaded_inner_loop(const CascadedInnerLoopSpec& spec) {
     loop.feedforward_input = rate_ref;
     loop.sign = axis.sign;
     loop.command_filter = p + "cf";
-    d.loops.push_back(loop);
+    d.axes.push_back(loop);
   }
   d.plant_outputs = outputs;
   return d;

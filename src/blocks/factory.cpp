@@ -122,8 +122,8 @@ const std::vector<Entry>& registry() {
 
 const Entry& find_entry(const std::string& type, const std::string& context);
 
-std::string with_context(const std::string& context, const std::string& message) {
-  return context.empty() ? message : context + ": " + message;
+std::string with_location(const std::string& location, const std::string& message) {
+  return location.empty() ? message : location + ": " + message;
 }
 
 const Entry& find_entry(const std::string& type, const std::string& context) {
@@ -131,7 +131,7 @@ const Entry& find_entry(const std::string& type, const std::string& context) {
     if (e.info.type == type) return e;
   }
   const auto names = block_type_names();
-  throw InputError(with_context(
+  throw InputError(with_location(
       context, fmt::format("unknown block type '{}'{}; known types: {}", type,
                            blocks_detail::suggestion(type, names), fmt::join(names, ", "))));
 }
@@ -156,11 +156,11 @@ std::vector<std::string> block_type_names() {
 const BlockTypeInfo& block_type(const std::string& type) { return find_entry(type, "").info; }
 
 std::unique_ptr<Block> make_block(const BlockSpec& spec) {
-  const Entry& entry = find_entry(spec.type, spec.context);
+  const Entry& entry = find_entry(spec.type, spec.location);
   const std::string& type = entry.info.type;
   auto fail = [&](const std::string& context, const std::string& message) {
-    throw InputError(with_context(
-        context.empty() ? spec.context : context,
+    throw InputError(with_location(
+        context.empty() ? spec.location : context,
         fmt::format("block '{}' ({}): {}", spec.name, type, message)));
   };
   if (spec.name.empty()) fail("", "the block needs a name");
@@ -184,34 +184,34 @@ std::unique_ptr<Block> make_block(const BlockSpec& spec) {
       if (parameters[i].name == o.name) index = static_cast<int>(i);
     }
     if (index < 0) {
-      fail(o.context,
+      fail(o.location,
            names.empty()
                ? fmt::format("has no parameters, got '{}'", o.name)
                : fmt::format("unknown parameter '{}'{}; known: {}", o.name,
                              blocks_detail::suggestion(o.name, names), fmt::join(names, ", ")));
     }
-    if (!seen.insert(o.name).second) fail(o.context, fmt::format("parameter '{}' given twice", o.name));
+    if (!seen.insert(o.name).second) fail(o.location, fmt::format("parameter '{}' given twice", o.name));
     Parameter& p = parameters[index];
     if (!o.unit.empty() && o.unit != p.unit) {
-      fail(o.context, fmt::format("parameter '{}' is in {}, not '{}'", o.name,
+      fail(o.location, fmt::format("parameter '{}' is in {}, not '{}'", o.name,
                                   p.unit.empty() ? std::string("no unit (dimensionless)")
                                                  : "'" + p.unit + "'",
                                   o.unit));
     }
     if (o.value) {
       if (!std::isfinite(*o.value)) {
-        fail(o.context, fmt::format("parameter '{}' = {} is not finite", o.name, *o.value));
+        fail(o.location, fmt::format("parameter '{}' = {} is not finite", o.name, *o.value));
       }
       p.value = *o.value;
     }
     if (o.tunable.value_or(false) && !entry.tunable_allowed) {
-      fail(o.context, fmt::format("parameter '{}' cannot be tunable (linear analysis does not "
+      fail(o.location, fmt::format("parameter '{}' cannot be tunable (linear analysis does not "
                                   "see it)",
                                   o.name));
     }
     const bool tunable = o.tunable.value_or(p.tunable);
     if (!tunable && (o.lower || o.upper)) {
-      fail(o.context, fmt::format("bounds of '{}' apply only when it is tunable", o.name));
+      fail(o.location, fmt::format("bounds of '{}' apply only when it is tunable", o.name));
     }
     index_of[k] = index;
   }
@@ -220,7 +220,7 @@ std::unique_ptr<Block> make_block(const BlockSpec& spec) {
   try {
     block = entry.make(spec, std::move(parameters));
   } catch (const InputError& e) {
-    throw InputError(with_context(spec.context, e.what()));
+    throw InputError(with_location(spec.location, e.what()));
   }
   for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
     const ParameterOverride& o = spec.parameters[k];
@@ -230,7 +230,7 @@ std::unique_ptr<Block> make_block(const BlockSpec& spec) {
       block->set_tunable(index_of[k], o.tunable.value_or(p.tunable), o.lower.value_or(p.lower),
                          o.upper.value_or(p.upper));
     } catch (const InputError& e) {
-      throw InputError(with_context(o.context.empty() ? spec.context : o.context, e.what()));
+      throw InputError(with_location(o.location.empty() ? spec.location : o.location, e.what()));
     }
   }
   // A default-tunable parameter whose start value moved outside its default

@@ -88,7 +88,7 @@ std::map<std::string, std::string> signal_units(const Architecture& arch, int mo
     for (const auto& c : plant->model().inputs()) units[c.name] = c.unit;
   }
   const Diagram& d = arch.diagram();
-  for (const auto& loop : d.loops) {
+  for (const auto& loop : d.axes) {
     const std::string u = units.count(loop.controlled) ? units[loop.controlled] : "";
     if (u.empty()) continue;
     units[loop.command] = u;
@@ -395,7 +395,7 @@ void run_simulate(const SimulateArgs& a) {
     arch = with_continuous_plants(arch, models);
   }
   const Diagram& d = arch.diagram();
-  const LoopSpec& loop = find_axis(d, a.axis);
+  const AxisSpec& loop = find_axis(d, a.axis);
   const int model = find_model(arch, a.model);
   const std::map<std::string, std::string> units = signal_units(arch, model);
   const Manoeuvre man = manoeuvre_from_args(a, loop.name, unit_of(units, loop.controlled));

@@ -19,9 +19,9 @@ std::string SpecLoop::description() const {
                      command, controlled, start_values ? ", start values" : "");
 }
 
-const LoopSpec& find_axis(const Diagram& diagram, const std::string& axis) {
+const AxisSpec& find_axis(const Diagram& diagram, const std::string& axis) {
   std::vector<std::string> axes;
-  for (const LoopSpec& l : diagram.loops) {
+  for (const AxisSpec& l : diagram.axes) {
     if (l.name == axis) return l;
     axes.push_back(l.name);
   }
@@ -49,7 +49,7 @@ SpecLoop load_spec_loop(const SpecLoopRequest& request) {
   Architecture arch = build_architecture(spec);
   // Names are checked before the gains file is read: a typo fails fast.
   // A copy: apply_gains may replace the architecture's internals.
-  const LoopSpec loop = find_axis(arch.diagram(), request.axis);
+  const AxisSpec loop = find_axis(arch.diagram(), request.axis);
   const int model = find_model(arch, request.model);
   std::vector<std::string> inputs = {loop.command};
   for (const std::string& name : request.extra_inputs) {

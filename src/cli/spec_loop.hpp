@@ -44,7 +44,7 @@ struct SpecLoop {
 
 // The loop named `axis`; InputError "--axis 'x': ..." with did-you-mean and
 // the list of axes.
-const LoopSpec& find_axis(const Diagram& diagram, const std::string& axis);
+const AxisSpec& find_axis(const Diagram& diagram, const std::string& axis);
 // Index of the model named `name` ("" = 0); InputError "--model 'x': ...".
 int find_model(const Architecture& architecture, const std::string& name);
 

@@ -173,7 +173,7 @@ std::string gains_header(const ExportModel& model, const ExportProvenance& p,
 
   // Parameters, grouped by axis: the diagram's loops first, then any other group.
   std::vector<std::string> axes;
-  for (const auto& loop : d.loops) axes.push_back(loop.name);
+  for (const auto& loop : d.axes) axes.push_back(loop.name);
   for (int i = 0; i < arch.num_parameters(); ++i) {
     const std::string a = axis_of(arch.parameter_ref(i).name);
     if (std::find(axes.begin(), axes.end(), a) == axes.end()) axes.push_back(a);

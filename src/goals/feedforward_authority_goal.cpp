@@ -20,13 +20,13 @@ class FeedforwardAuthorityGoal final : public Goal {
       : Goal(config.common.name.empty() ? "feedforward_authority" : config.common.name,
              config.common.hard, resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string pre = context_prefix(config.common.context) + "feedforward_authority: ";
-    loops_ = resolve_loops(
-        config.loops, architecture, config.common.context,
-        [](const LoopSpec& l) { return !l.command.empty() && !l.feedforward_output.empty(); },
+    const std::string pre = location_prefix(config.common.location) + "feedforward_authority: ";
+    loops_ = resolve_axes(
+        config.axes, architecture, config.common.location,
+        [](const AxisSpec& l) { return !l.command.empty() && !l.feedforward_output.empty(); },
         "command and feedforward output");
     for (int l : loops_) {
-      const LoopSpec& loop = architecture.diagram().loops[l];
+      const AxisSpec& loop = architecture.diagram().axes[l];
       inputs_.push_back(loop.command);
       outputs_.push_back(loop.feedforward_output);
       names_.push_back(loop.name);
@@ -85,7 +85,7 @@ class FeedforwardAuthorityGoal final : public Goal {
         const auto y = sim.y.row(row).head(steps_ + 1);
         if (!y.allFinite()) {
           throw NumericalError(fmt::format(
-              "feedforward_authority: the step response of loop '{}' on model '{}' is not finite "
+              "feedforward_authority: the step response of axis '{}' on model '{}' is not finite "
               "(the closed loop diverges)",
               names_[l], context.architecture().model_name(v.model)));
         }

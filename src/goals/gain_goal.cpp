@@ -18,28 +18,28 @@ class GainGoal final : public Goal {
       : Goal(config.common.name.empty() ? "gain" : config.common.name, config.common.hard,
              resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string& ctx = config.common.context;
+    const std::string& ctx = config.common.location;
     pairs_ = config.pairs;
     if (pairs_.empty()) {
-      const auto loops = resolve_loops(
-          config.loops, architecture, ctx,
-          [](const LoopSpec& l) { return !l.feedforward_input.empty() && !l.feedforward_output.empty(); },
+      const auto loops = resolve_axes(
+          config.axes, architecture, ctx,
+          [](const AxisSpec& l) { return !l.feedforward_input.empty() && !l.feedforward_output.empty(); },
           "feedforward path (feedforward_input and feedforward_output)");
       for (int l : loops) {
-        const LoopSpec& loop = architecture.diagram().loops[l];
+        const AxisSpec& loop = architecture.diagram().axes[l];
         pairs_.push_back({loop.feedforward_input, loop.feedforward_output});
       }
-    } else if (!config.loops.empty()) {
-      throw InputError(context_prefix(ctx) + "gain: give either signal pairs or loops, not both");
+    } else if (!config.axes.empty()) {
+      throw InputError(location_prefix(ctx) + "gain: give either signal pairs or loops, not both");
     }
     for (const GainPair& p : pairs_) check_signals({p.from, p.to}, architecture, ctx);
     if (!std::isfinite(config.bound_db)) {
       throw InputError(fmt::format("{}gain: bound_db must be finite dB (got {})",
-                                   context_prefix(ctx), config.bound_db));
+                                   location_prefix(ctx), config.bound_db));
     }
     if (config.peaks < 1) {
       throw InputError(
-          fmt::format("{}gain: peaks must be >= 1 (got {})", context_prefix(ctx), config.peaks));
+          fmt::format("{}gain: peaks must be >= 1 (got {})", location_prefix(ctx), config.peaks));
     }
     inverse_bound_ = std::pow(10.0, -config.bound_db / 20.0);
   }

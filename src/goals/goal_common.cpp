@@ -9,8 +9,8 @@
 
 namespace aerotune {
 
-std::string context_prefix(const std::string& context) {
-  return context.empty() ? std::string() : context + ": ";
+std::string location_prefix(const std::string& location) {
+  return location.empty() ? std::string() : location + ": ";
 }
 
 std::vector<int> resolve_models(const GoalCommon& common, const Architecture& architecture) {
@@ -24,23 +24,23 @@ std::vector<int> resolve_models(const GoalCommon& common, const Architecture& ar
   for (const std::string& name : common.models) {
     const auto it = std::find(names.begin(), names.end(), name);
     if (it == names.end()) {
-      throw InputError(fmt::format("{}unknown model '{}'{}", context_prefix(common.context), name,
+      throw InputError(fmt::format("{}unknown model '{}'{}", location_prefix(common.location), name,
                                    did_you_mean(name, names)));
     }
     const int m = static_cast<int>(it - names.begin());
     if (std::find(out.begin(), out.end(), m) != out.end()) {
       throw InputError(
-          fmt::format("{}model '{}' is listed twice", context_prefix(common.context), name));
+          fmt::format("{}model '{}' is listed twice", location_prefix(common.location), name));
     }
     out.push_back(m);
   }
   return out;
 }
 
-std::vector<int> resolve_loops_impl(const std::vector<std::string>& names,
+std::vector<int> resolve_axes_impl(const std::vector<std::string>& names,
                                     const Architecture& architecture, const std::string& context,
                                     const std::vector<bool>& usable, const std::string& why) {
-  const auto& loops = architecture.diagram().loops;
+  const auto& loops = architecture.diagram().axes;
   std::vector<int> out;
   if (names.empty()) {
     for (std::size_t l = 0; l < loops.size(); ++l) {
@@ -48,24 +48,24 @@ std::vector<int> resolve_loops_impl(const std::vector<std::string>& names,
     }
     if (out.empty()) {
       throw InputError(fmt::format("{}no loop of the architecture has a {}",
-                                   context_prefix(context), why));
+                                   location_prefix(context), why));
     }
     return out;
   }
   std::vector<std::string> all;
-  for (const LoopSpec& loop : loops) all.push_back(loop.name);
+  for (const AxisSpec& loop : loops) all.push_back(loop.name);
   for (const std::string& name : names) {
     const auto it = std::find(all.begin(), all.end(), name);
     if (it == all.end()) {
-      throw InputError(fmt::format("{}unknown loop '{}'{}", context_prefix(context), name,
+      throw InputError(fmt::format("{}unknown axis '{}'{}", location_prefix(context), name,
                                    did_you_mean(name, all)));
     }
     const int l = static_cast<int>(it - all.begin());
     if (std::find(out.begin(), out.end(), l) != out.end()) {
-      throw InputError(fmt::format("{}loop '{}' is listed twice", context_prefix(context), name));
+      throw InputError(fmt::format("{}axis '{}' is listed twice", location_prefix(context), name));
     }
     if (!usable[l]) {
-      throw InputError(fmt::format("{}loop '{}' has no {}", context_prefix(context), name, why));
+      throw InputError(fmt::format("{}axis '{}' has no {}", location_prefix(context), name, why));
     }
     out.push_back(l);
   }
@@ -78,7 +78,7 @@ void check_signals(const std::vector<std::string>& signals, const Architecture& 
     try {
       architecture.signal_index(s);
     } catch (const InputError& e) {
-      throw InputError(context_prefix(context) + e.what());
+      throw InputError(location_prefix(context) + e.what());
     }
   }
 }

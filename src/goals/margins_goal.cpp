@@ -23,36 +23,36 @@ class MarginsGoal final : public Goal {
       : Goal(config.common.name.empty() ? "margins" : config.common.name, config.common.hard,
              resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string& ctx = config.common.context;
+    const std::string& ctx = config.common.location;
     points_ = config.points.empty() ? architecture.diagram().analysis_points : config.points;
     if (points_.empty()) {
-      throw InputError(context_prefix(ctx) + "margins: the architecture has no analysis points");
+      throw InputError(location_prefix(ctx) + "margins: the architecture has no analysis points");
     }
     check_signals(points_, architecture, ctx);
     for (std::size_t i = 0; i < points_.size(); ++i) {
       if (std::find(points_.begin(), points_.begin() + i, points_[i]) != points_.begin() + i) {
-        throw InputError(fmt::format("{}margins: point '{}' is listed twice", context_prefix(ctx),
+        throw InputError(fmt::format("{}margins: point '{}' is listed twice", location_prefix(ctx),
                                      points_[i]));
       }
     }
     if (config.peaks < 1) {
       throw InputError(
-          fmt::format("{}margins: peaks must be >= 1 (got {})", context_prefix(ctx), config.peaks));
+          fmt::format("{}margins: peaks must be >= 1 (got {})", location_prefix(ctx), config.peaks));
     }
     if (!(config.gain_margin_db >= 0.0) || !std::isfinite(config.gain_margin_db)) {
       throw InputError(fmt::format("{}margins: gain_margin_db must be a finite value >= 0 (got {})",
-                                   context_prefix(ctx), config.gain_margin_db));
+                                   location_prefix(ctx), config.gain_margin_db));
     }
     if (!(config.phase_margin_deg >= 0.0 && config.phase_margin_deg < 180.0)) {
       throw InputError(fmt::format("{}margins: phase_margin_deg must be in [0, 180) (got {})",
-                                   context_prefix(ctx), config.phase_margin_deg));
+                                   location_prefix(ctx), config.phase_margin_deg));
     }
     alpha_ = required_disk_alpha(config.gain_margin_db, config.phase_margin_deg);
     if (config.method == MarginsMethod::kDisk && !(alpha_ < 2.0)) {
       throw InputError(fmt::format(
           "{}margins: {} dB / {} deg needs a disk of size {} >= 2, which no loop has (|S - 1/2| "
           "tends to 1/2 where the loop gain vanishes); ask for less",
-          context_prefix(ctx), config.gain_margin_db, config.phase_margin_deg, alpha_));
+          location_prefix(ctx), config.gain_margin_db, config.phase_margin_deg, alpha_));
     }
   }
 

@@ -18,7 +18,7 @@ class PolesGoal final : public Goal {
       : Goal(config.common.name.empty() ? "poles" : config.common.name, config.common.hard,
              resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string pre = context_prefix(config.common.context) + "poles: ";
+    const std::string pre = location_prefix(config.common.location) + "poles: ";
     using goals_detail::PoleMeasure;
     if (!std::isnan(config.min_decay)) {
       if (!std::isfinite(config.min_decay)) {

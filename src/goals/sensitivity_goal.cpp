@@ -11,7 +11,7 @@
 namespace aerotune {
 
 BoundProfile sensitivity_bound(const SensitivityGoalConfig& config) {
-  const std::string ctx = context_prefix(config.common.context) + "sensitivity bound";
+  const std::string ctx = location_prefix(config.common.location) + "sensitivity bound";
   if (!config.profile.empty()) return BoundProfile(config.profile, ctx);
   if (!std::isfinite(config.peak_db)) {
     throw InputError(fmt::format("{}: peak_db must be finite dB (got {})", ctx, config.peak_db));
@@ -32,21 +32,21 @@ class SensitivityGoal final : public Goal {
              resolve_models(config.common, architecture)),
         config_(config),
         bound_(sensitivity_bound(config)) {
-    const std::string& ctx = config.common.context;
+    const std::string& ctx = config.common.location;
     points_ = config.points.empty() ? architecture.diagram().analysis_points : config.points;
     if (points_.empty()) {
-      throw InputError(context_prefix(ctx) + "sensitivity: the architecture has no analysis points");
+      throw InputError(location_prefix(ctx) + "sensitivity: the architecture has no analysis points");
     }
     check_signals(points_, architecture, ctx);
     for (std::size_t i = 0; i < points_.size(); ++i) {
       if (std::find(points_.begin(), points_.begin() + i, points_[i]) != points_.begin() + i) {
         throw InputError(fmt::format("{}sensitivity: point '{}' is listed twice",
-                                     context_prefix(ctx), points_[i]));
+                                     location_prefix(ctx), points_[i]));
       }
     }
     if (config.peaks < 1) {
       throw InputError(fmt::format("{}sensitivity: peaks must be >= 1 (got {})",
-                                   context_prefix(ctx), config.peaks));
+                                   location_prefix(ctx), config.peaks));
     }
   }
 

@@ -18,7 +18,7 @@ class StabilityGoal final : public Goal {
       : Goal(config.common.name.empty() ? "stability" : config.common.name, config.common.hard,
              resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string pre = context_prefix(config.common.context) + "stability: ";
+    const std::string pre = location_prefix(config.common.location) + "stability: ";
     if (!std::isfinite(config.min_decay)) {
       throw InputError(fmt::format("{}min_decay must be finite (got {})", pre, config.min_decay));
     }

@@ -18,15 +18,15 @@ class StepTrackingGoal final : public Goal {
       : Goal(config.common.name.empty() ? "step_tracking" : config.common.name, config.common.hard,
              resolve_models(config.common, architecture)),
         config_(config) {
-    const std::string pre = context_prefix(config.common.context) + "step_tracking: ";
-    loops_ = resolve_loops(
-        config.loops, architecture, config.common.context,
-        [](const LoopSpec& l) {
+    const std::string pre = location_prefix(config.common.location) + "step_tracking: ";
+    loops_ = resolve_axes(
+        config.axes, architecture, config.common.location,
+        [](const AxisSpec& l) {
           return !l.command.empty() && !l.controlled.empty() && !l.reference.empty();
         },
         "command, controlled variable and reference");
     for (int l : loops_) {
-      const LoopSpec& loop = architecture.diagram().loops[l];
+      const AxisSpec& loop = architecture.diagram().axes[l];
       inputs_.push_back(loop.command);
       outputs_.push_back(loop.controlled);
       outputs_.push_back(loop.reference);
@@ -71,7 +71,7 @@ class StepTrackingGoal final : public Goal {
         const auto r = sim.y.row(row_r).head(steps_ + 1);
         if (!y.allFinite() || !r.allFinite()) {
           throw NumericalError(fmt::format(
-              "step_tracking: the step response of loop '{}' on model '{}' is not finite (the "
+              "step_tracking: the step response of axis '{}' on model '{}' is not finite (the "
               "closed loop diverges)",
               names_[l], context.architecture().model_name(v.model)));
         }
@@ -82,7 +82,7 @@ class StepTrackingGoal final : public Goal {
         piece.gradient.setZero(np);
         if (!(d2 > 0.0)) {
           throw NumericalError(fmt::format(
-              "step_tracking: the reference of loop '{}' equals the step over the whole horizon "
+              "step_tracking: the reference of axis '{}' equals the step over the whole horizon "
               "(||1 - y_ref|| = 0); the gap is undefined",
               names_[l]));
         }

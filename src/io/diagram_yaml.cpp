@@ -31,7 +31,7 @@ std::string diagram_to_yaml(const Diagram& d) {
     const Block& b = *inst.block;
     os << "    - name: " << b.name() << "\n";
     os << "      type: " << b.type() << "\n";
-    if (!inst.group.empty()) os << "      group: " << inst.group << "\n";
+    if (!inst.axis.empty()) os << "      axis: " << inst.axis << "\n";
     if (const auto* sum = dynamic_cast<const SumBlock*>(&b)) {
       std::vector<std::string> signed_inputs;
       for (std::size_t i = 0; i < inst.input_signals.size(); ++i) {
@@ -66,9 +66,9 @@ std::string diagram_to_yaml(const Diagram& d) {
       }
     }
   }
-  if (!d.loops.empty()) {
-    os << "  loops:\n";
-    for (const auto& l : d.loops) {
+  if (!d.axes.empty()) {
+    os << "  axes:\n";
+    for (const auto& l : d.axes) {
       os << "    - {name: " << l.name << ", command: " << l.command << ", controlled: " << l.controlled
          << ", reference: " << l.reference << ", actuator: " << l.actuator
          << ", feedforward_input: " << l.feedforward_input

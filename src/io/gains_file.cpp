@@ -193,7 +193,7 @@ GainsFile gains_from_architecture(const Architecture& arch) {
     g.parameters.emplace_back(arch.parameter_ref(i).name, arch.parameter(i).value);
   }
   const Diagram& d = arch.diagram();
-  for (const auto& loop : d.loops) {
+  for (const auto& loop : d.axes) {
     if (loop.command_filter.empty()) continue;
     for (const auto& inst : d.blocks) {
       if (inst.block->name() != loop.command_filter) continue;

@@ -39,7 +39,7 @@ std::string resolve(const std::string& source, const std::string& relative) {
 ParameterOverride parse_parameter(const std::string& name, const YamlNode& node) {
   ParameterOverride o;
   o.name = name;
-  o.context = node.where();
+  o.location = node.where();
   // A bare number or `value:` fixes the parameter; `start:` tunes it.
   if (node.is_scalar()) {
     o.value = node.as_finite_double();
@@ -90,7 +90,7 @@ CascadedInnerLoopSpec parse_template(const YamlNode& arch) {
                   "turn_coordination", "gains"});
     CascadedAxis axis;
     axis.name = name;
-    axis.context = a.where();
+    axis.location = a.where();
     axis.actuator = a.required("actuator").as_string();
     axis.sign = a.get_finite_double("sign", 1.0);
     if (axis.sign != 1.0 && axis.sign != -1.0) a.required("sign").fail("must be +1 or -1");
@@ -141,7 +141,7 @@ std::vector<std::string> parse_ports(const YamlNode& node, const Channels& ports
 
 Diagram parse_explicit(const YamlNode& arch) {
   arch.check_keys({"sample_time", "plant_discretization", "computation_delay_samples", "inputs",
-                   "plant", "analysis_points", "blocks", "loops"});
+                   "plant", "analysis_points", "blocks", "axes", "loops"});
   Diagram d;
   d.sample_time = arch.required("sample_time").as_finite_double();
   if (!(d.sample_time > 0)) arch.required("sample_time").fail("must be > 0 (seconds)");
@@ -152,12 +152,12 @@ Diagram parse_explicit(const YamlNode& arch) {
   d.plant_outputs = plant.required("outputs").as_string_vector();
   if (auto n = arch.optional("analysis_points")) d.analysis_points = n->as_string_vector();
   for (const YamlNode& b : arch.required("blocks").elements()) {
-    b.check_keys({"name", "type", "group", "inputs", "outputs", "parameters"});
+    b.check_keys({"name", "type", "axis", "group", "inputs", "outputs", "parameters"});
     BlockSpec spec;
     spec.name = b.required("name").as_string();
     spec.type = b.required("type").as_string();
     spec.sample_time = d.sample_time;
-    spec.context = b.where();
+    spec.location = b.where();
     if (auto p = b.optional("parameters")) spec.parameters = parse_parameters(*p);
     const YamlNode ins = b.required("inputs");
     std::vector<std::string> in_signals;
@@ -179,13 +179,15 @@ Diagram parse_explicit(const YamlNode& arch) {
     if (spec.type != "sum") in_signals = parse_ports(ins, block->inputs(), "inputs", false);
     const std::vector<std::string> out_signals =
         parse_ports(b.required("outputs"), block->outputs(), "outputs", true);
-    d.blocks.push_back({std::move(block), in_signals, out_signals, b.get_string("group", "")});
+    const auto axis = b.optional_renamed("axis", "group");
+    d.blocks.push_back(
+        {std::move(block), in_signals, out_signals, axis ? axis->as_string() : std::string()});
   }
-  if (auto loops = arch.optional("loops")) {
-    for (const YamlNode& l : loops->elements()) {
+  if (auto axes = arch.optional_renamed("axes", "loops")) {
+    for (const YamlNode& l : axes->elements()) {
       l.check_keys({"name", "command", "controlled", "reference", "actuator", "feedforward_input",
                     "feedforward_output", "sign", "command_filter"});
-      LoopSpec loop;
+      AxisSpec loop;
       loop.name = l.required("name").as_string();
       loop.command = l.required("command").as_string();
       loop.controlled = l.required("controlled").as_string();
@@ -195,7 +197,7 @@ Diagram parse_explicit(const YamlNode& arch) {
       loop.feedforward_output = l.get_string("feedforward_output", "");
       loop.sign = l.get_finite_double("sign", 1.0);
       loop.command_filter = l.get_string("command_filter", "");
-      d.loops.push_back(loop);
+      d.axes.push_back(loop);
     }
   }
   return d;

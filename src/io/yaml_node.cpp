@@ -277,6 +277,14 @@ std::optional<YamlNode> YamlNode::optional(const std::string& key) const {
   return value;
 }
 
+std::optional<YamlNode> YamlNode::optional_renamed(const std::string& key,
+                                                   const std::string& former) const {
+  if (has(key) && has(former)) {
+    required(former).fail(fmt::format("'{}' is the former name of '{}': give one of them", former, key));
+  }
+  return has(key) ? optional(key) : optional(former);
+}
+
 void YamlNode::check_keys(const std::vector<std::string>& allowed) const {
   expect_map();
   std::vector<std::pair<std::string, int>> seen;  // key, line

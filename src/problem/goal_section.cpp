@@ -21,12 +21,20 @@ std::vector<std::string> with_common(std::vector<std::string> keys) {
   return keys;
 }
 
-std::vector<std::string> string_list(const YamlNode& g, const std::string& key) {
-  auto n = g.optional(key);
+// A single name is accepted where a list is expected ("points: dlat").
+std::vector<std::string> string_list(const std::optional<YamlNode>& n) {
   if (!n) return {};
-  // A single name is accepted where a list is expected ("points: dlat").
   if (n->is_scalar()) return {n->as_string()};
   return n->as_string_vector();
+}
+
+std::vector<std::string> string_list(const YamlNode& g, const std::string& key) {
+  return string_list(g.optional(key));
+}
+
+// A goal's `axes:` (formerly `loops:`).
+std::vector<std::string> axis_list(const YamlNode& g) {
+  return string_list(g.optional_renamed("axes", "loops"));
 }
 
 int positive_int(const YamlNode& g, const std::string& key, int fallback) {
@@ -40,7 +48,7 @@ GoalCommon parse_common(const YamlNode& g, bool default_hard) {
   c.hard = g.get_bool("hard", default_hard);
   c.name = g.get_string("name", "");
   c.models = string_list(g, "models");
-  c.context = g.where();
+  c.location = g.where();
   return c;
 }
 
@@ -96,7 +104,7 @@ SensitivityGoalConfig parse_sensitivity(const YamlNode& g) {
 }
 
 GainGoalConfig parse_gain(const YamlNode& g) {
-  g.check_keys(with_common({"pairs", "loops", "bound_db", "peaks"}));
+  g.check_keys(with_common({"pairs", "axes", "loops", "bound_db", "peaks"}));
   GainGoalConfig c;
   c.common = parse_common(g, true);
   if (auto p = g.optional("pairs")) {
@@ -105,9 +113,9 @@ GainGoalConfig parse_gain(const YamlNode& g) {
       c.pairs.push_back({e.required("from").as_string(), e.required("to").as_string()});
     }
   }
-  c.loops = string_list(g, "loops");
-  if (!c.pairs.empty() && !c.loops.empty()) {
-    g.required("loops").fail("give either pairs or loops, not both");
+  c.axes = axis_list(g);
+  if (!c.pairs.empty() && !c.axes.empty()) {
+    g.required("pairs").fail("give either pairs or axes, not both");
   }
   c.bound_db = g.required("bound_db").as_finite_double();
   c.peaks = positive_int(g, "peaks", c.peaks);
@@ -116,11 +124,11 @@ GainGoalConfig parse_gain(const YamlNode& g) {
 
 FeedforwardAuthorityGoalConfig parse_feedforward_authority(const YamlNode& g,
                                                            const TuningSpec& spec) {
-  g.check_keys(with_common({"loops", "step_size", "fraction", "actuator_range", "horizon_s",
+  g.check_keys(with_common({"axes", "loops", "step_size", "fraction", "actuator_range", "horizon_s",
                             "include_final_value", "peaks"}));
   FeedforwardAuthorityGoalConfig c;
   c.common = parse_common(g, true);
-  c.loops = string_list(g, "loops");
+  c.axes = axis_list(g);
   c.step_size = g.get_finite_double("step_size", c.step_size);
   c.fraction = g.get_finite_double("fraction", c.fraction);
   // The template's actuator range unless the goal gives its own.
@@ -141,10 +149,10 @@ FeedforwardAuthorityGoalConfig parse_feedforward_authority(const YamlNode& g,
 }
 
 StepTrackingGoalConfig parse_step_tracking(const YamlNode& g) {
-  g.check_keys(with_common({"loops", "horizon_s", "target_gap"}));
+  g.check_keys(with_common({"axes", "loops", "horizon_s", "target_gap"}));
   StepTrackingGoalConfig c;
   c.common = parse_common(g, false);
-  c.loops = string_list(g, "loops");
+  c.axes = axis_list(g);
   c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
   c.target_gap = g.get_finite_double("target_gap", c.target_gap);
   return c;
@@ -232,7 +240,7 @@ void parse_goal_section(const YamlNode& root, TuningSpec& spec) {
   if (!has_stability) {
     StabilityGoalConfig implicit;
     implicit.common.name = names.count("stability") ? "stability-implicit" : "stability";
-    implicit.common.context = root.where() + " (implicit stability goal)";
+    implicit.common.location = root.where() + " (implicit stability goal)";
     spec.goals.push_back(implicit);
   }
 }

@@ -79,8 +79,8 @@ Eigen::MatrixXd manoeuvre_inputs(const Diagram& diagram, const std::string& axis
   if (samples < 0)
     throw InputError(fmt::format("manoeuvre: samples must be >= 0, got {}", samples));
   std::vector<std::string> axes;
-  const LoopSpec* loop = nullptr;
-  for (const auto& l : diagram.loops) {
+  const AxisSpec* loop = nullptr;
+  for (const auto& l : diagram.axes) {
     axes.push_back(l.name);
     if (l.name == axis) loop = &l;
   }

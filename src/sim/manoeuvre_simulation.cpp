@@ -24,7 +24,7 @@ double manoeuvre_end_time(const Manoeuvre& m) {
   return 0.0;
 }
 
-const BlockInstance* command_filter_block(const Diagram& d, const LoopSpec& loop) {
+const BlockInstance* command_filter_block(const Diagram& d, const AxisSpec& loop) {
   if (loop.command_filter.empty()) return nullptr;
   for (const auto& b : d.blocks) {
     if (b.block->name() == loop.command_filter) return &b;
@@ -37,7 +37,7 @@ std::vector<std::string> reference_signals(const Diagram& d) {
   const auto add = [&](const std::string& s) {
     if (!s.empty() && std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
   };
-  for (const auto& loop : d.loops) {
+  for (const auto& loop : d.axes) {
     if (const BlockInstance* cf = command_filter_block(d, loop)) {
       for (const auto& s : cf->output_signals) add(s);
     } else {
@@ -71,7 +71,7 @@ ManoeuvreRun simulate_manoeuvre(const Architecture& arch, int model, const std::
   const auto* plant = dynamic_cast<const PlantBlock*>(&arch.plant(model));
   const std::vector<std::string> outputs =
       plant == nullptr ? std::vector<std::string>{} : channel_names(plant->model().outputs());
-  for (const auto& loop : d.loops) {
+  for (const auto& loop : d.axes) {
     if (std::find(outputs.begin(), outputs.end(), loop.controlled) == outputs.end() &&
         std::find(record.begin(), record.end(), loop.controlled) == record.end()) {
       record.push_back(loop.controlled);

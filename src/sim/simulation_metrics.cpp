@@ -101,8 +101,8 @@ SimulationMetrics simulation_metrics(const Architecture& arch, const HybridSimul
                                      const SimulationMetricsOptions& options) {
   const Diagram& d = arch.diagram();
   std::vector<std::string> axes;
-  const LoopSpec* loop = nullptr;
-  for (const auto& l : d.loops) {
+  const AxisSpec* loop = nullptr;
+  for (const auto& l : d.axes) {
     axes.push_back(l.name);
     if (l.name == axis) loop = &l;
   }
@@ -153,7 +153,7 @@ SimulationMetrics simulation_metrics(const Architecture& arch, const HybridSimul
   }
   if (m.largest_actuator >= 0) m.peak_actuator = m.actuators[m.largest_actuator].use.peak_fraction;
 
-  for (const auto& l : d.loops) {
+  for (const auto& l : d.axes) {
     if (l.name == axis) continue;
     CouplingMetrics c;
     c.axis = l.name;

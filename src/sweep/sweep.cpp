@@ -26,7 +26,7 @@ double seconds_since(Clock::time_point t0) {
 }
 
 struct SweptAxis {
-  int loop = -1;        // index into diagram().loops
+  int loop = -1;        // index into diagram().axes
   std::string name;
   int wn = -1;          // parameter index of its command filter's wn (Hz)
   double step_size = 0.0;  // the large step (command units)
@@ -73,9 +73,9 @@ class SweepRunner {
 
  private:
   void resolve_axes() {
-    const std::vector<LoopSpec>& loops = best_.diagram().loops;
+    const std::vector<AxisSpec>& loops = best_.diagram().axes;
     std::vector<std::string> names;
-    for (const LoopSpec& l : loops) {
+    for (const AxisSpec& l : loops) {
       if (!l.command_filter.empty()) names.push_back(l.name);
     }
     std::vector<std::string> wanted = options_.axes.empty() ? names : options_.axes;
@@ -99,7 +99,7 @@ class SweepRunner {
     }
   }
 
-  int wn_parameter(const LoopSpec& loop) const {
+  int wn_parameter(const AxisSpec& loop) const {
     int block = -1;
     const Diagram& d = best_.diagram();
     for (std::size_t b = 0; b < d.blocks.size(); ++b) {
@@ -206,7 +206,7 @@ class SweepRunner {
       s.worst_value = w.value;
     }
 
-    const LoopSpec& lead = trial.diagram().loops[axes.front().loop];
+    const AxisSpec& lead = trial.diagram().axes[axes.front().loop];
     const double horizon = options_.simulation_s;
     s.t90_reference_s = step_t90(trial, 0, lead.command, lead.reference, horizon);
     for (int m = 0; m < trial.num_models(); ++m) {

@@ -41,15 +41,15 @@ std::string value_text(double v, const char* none) {
 
 }  // namespace
 
-std::string TuneSummary::BriefReport() const {
+std::string TuneSummary::brief_report() const {
   return fmt::format("soft {}, hard {} ({}), best start {} of {} ({}), {} evaluations, {:.3g} s",
                      value_text(soft, "none"), value_text(hard, "none"),
                      feasible ? "feasible" : "infeasible", best_start, starts.size(),
                      to_string(termination), evaluations, total_time_s);
 }
 
-std::string TuneSummary::FullReport() const {
-  std::string out = BriefReport() + "\n";
+std::string TuneSummary::full_report() const {
+  std::string out = brief_report() + "\n";
   if (!message.empty()) out += message + "\n";
   out += fmt::format("backend {}{}, {} tunable parameters, {} constraints, {} threads, seed {}\n",
                      to_string(backend),

@@ -53,7 +53,7 @@ void run(benchmark::State& state, const TuneOptions& options) {
   state.counters["threads"] = last.threads;
   state.SetLabel(std::string(to_string(last.termination)));
   // AEROTUNE_BENCH_REPORT=1: the full report of the last tune on stderr.
-  if (std::getenv("AEROTUNE_BENCH_REPORT") != nullptr) std::cerr << last.FullReport();
+  if (std::getenv("AEROTUNE_BENCH_REPORT") != nullptr) std::cerr << last.full_report();
 }
 
 // range(0): 0 NLopt SLSQP, 1 Ipopt.

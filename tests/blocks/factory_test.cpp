@@ -16,7 +16,7 @@ BlockSpec spec(const std::string& type, const std::string& name = "roll.x") {
   s.type = type;
   s.name = name;
   s.sample_time = kTs;
-  s.context = "r50.yaml:42: architecture.blocks[3]";
+  s.location = "r50.yaml:42: architecture.blocks[3]";
   return s;
 }
 

@@ -107,7 +107,7 @@ TEST(ClosedForm, GainOfFeedforwardFilter) {
   Architecture arch = small_loop(o);
   GoalContext context(arch);
   GainGoalConfig c;
-  c.loops = {"axis"};
+  c.axes = {"axis"};
   c.bound_db = 3.0;
   const auto out = evaluate(*make_goal(c, arch), context);
   const auto& grid = context.grid_rad_s();
@@ -147,7 +147,7 @@ TEST(ClosedForm, FeedforwardAuthorityIsTheSampledPeak) {
   Architecture arch = small_loop(o);
   GoalContext context(arch);
   FeedforwardAuthorityGoalConfig c;
-  c.loops = {"axis"};
+  c.axes = {"axis"};
   c.step_size = 2.0;
   const auto out = evaluate(*make_goal(c, arch), context);
   std::vector<double> rate;
@@ -168,7 +168,7 @@ TEST(ClosedForm, FeedforwardAuthorityBoundsTheSteadyState) {
   Architecture arch = small_loop(o);
   GoalContext context(arch);
   FeedforwardAuthorityGoalConfig c;
-  c.loops = {"axis"};
+  c.axes = {"axis"};
   c.actuator_lower = -2.0;
   c.actuator_upper = 2.0;  // limit 0.3 * 2 = 0.6
   const auto out = evaluate(*make_goal(c, arch), context);
@@ -189,7 +189,7 @@ TEST(ClosedForm, TrackingGapOfAnExactResponseIsZero) {
   Architecture arch = small_loop(o);
   GoalContext context(arch);
   StepTrackingGoalConfig c;
-  c.loops = {"exact"};
+  c.axes = {"exact"};
   const auto goal = make_goal(c, arch);
   EXPECT_FALSE(goal->hard());
   EXPECT_EQ(evaluate(*goal, context)[0].value, 0.0);
@@ -211,7 +211,7 @@ TEST(ClosedForm, TrackingGapMatchesHandSimulation) {
   Architecture arch = small_loop(o);
   GoalContext context(arch);
   StepTrackingGoalConfig c;
-  c.loops = {"axis"};
+  c.axes = {"axis"};
   c.horizon_s = 2.0;
   const auto out = evaluate(*make_goal(c, arch), context);
   const double p = std::exp(-o.a * kSmallTs);

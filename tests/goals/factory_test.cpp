@@ -88,7 +88,7 @@ TEST(GoalFactory, EvaluateFillsEveryPieceWithFixedCounts) {
 TEST(GoalFactory, BadSettingsAreNamedWithSuggestions) {
   Architecture arch = testing::reference_architecture();
   MarginsGoalConfig m;
-  m.common.context = "spec.yaml:30: goals[0]";
+  m.common.location = "spec.yaml:30: goals[0]";
   m.points = {"dlta"};
   EXPECT_NE(error_of(m, arch).find("spec.yaml:30: goals[0]: "), std::string::npos) << error_of(m, arch);
   EXPECT_NE(error_of(m, arch).find("did you mean 'dlat'"), std::string::npos) << error_of(m, arch);
@@ -104,13 +104,13 @@ TEST(GoalFactory, BadSettingsAreNamedWithSuggestions) {
   EXPECT_NE(error_of(m, arch).find("needs a disk of size"), std::string::npos);
 
   StepTrackingGoalConfig t;
-  t.common.context = "spec.yaml:41: goals[3]";
-  t.loops = {"rol"};
+  t.common.location = "spec.yaml:41: goals[3]";
+  t.axes = {"rol"};
   EXPECT_EQ(error_of(t, arch),
-            "spec.yaml:41: goals[3]: unknown loop 'rol' (did you mean 'roll'?)");
-  t.loops = {"roll", "roll"};
-  EXPECT_EQ(error_of(t, arch), "spec.yaml:41: goals[3]: loop 'roll' is listed twice");
-  t.loops = {};
+            "spec.yaml:41: goals[3]: unknown axis 'rol' (did you mean 'roll'?)");
+  t.axes = {"roll", "roll"};
+  EXPECT_EQ(error_of(t, arch), "spec.yaml:41: goals[3]: axis 'roll' is listed twice");
+  t.axes = {};
   t.target_gap = 0.0;
   EXPECT_EQ(error_of(t, arch), "spec.yaml:41: goals[3]: step_tracking: target_gap must be > 0 (got 0)");
 

@@ -95,7 +95,7 @@ inline Architecture small_loop(const SmallLoopOptions& o = {}) {
                                    {1, 1}));
   if (o.delay) d.blocks.push_back(make_instance("delay", "dly", {"u_c"}, {"u"}));
   d.blocks.push_back(make_instance("gain", "exact", {"ref"}, {"yy"}, {param("k", o.g)}));
-  LoopSpec axis;
+  AxisSpec axis;
   axis.name = "axis";
   axis.command = "cmd";
   axis.controlled = "y";
@@ -104,10 +104,10 @@ inline Architecture small_loop(const SmallLoopOptions& o = {}) {
   axis.feedforward_output = "u_ff";
   axis.feedforward_input = ff_in;
   axis.command_filter = "cf";
-  LoopSpec exact = axis;
+  AxisSpec exact = axis;
   exact.name = "exact";
   exact.controlled = "yy";
-  d.loops = {axis, exact};
+  d.axes = {axis, exact};
   std::vector<std::unique_ptr<Block>> plants;
   plants.push_back(plant_block(first_order(o.a), kSmallTs));
   return Architecture(std::move(d), std::move(plants), {"first-order"});

@@ -55,7 +55,7 @@ TEST(SpecGoals, ReferenceSpecHasTheReferenceGoals) {
   EXPECT_TRUE(sens.profile.empty());
   const auto& gain = std::get<GainGoalConfig>(s.goals[2]);
   EXPECT_EQ(gain.bound_db, 29.5);
-  EXPECT_EQ(gain.loops.size(), 4u);
+  EXPECT_EQ(gain.axes.size(), 4u);
   const auto& ff = std::get<FeedforwardAuthorityGoalConfig>(s.goals[3]);
   EXPECT_EQ(ff.step_size, 1.0);
   EXPECT_EQ(ff.fraction, 0.3);
@@ -150,6 +150,22 @@ TEST(SpecGoals, DefaultNamesAndTheImplicitStabilityGoal) {
   const Architecture arch = build_architecture(s);
   const auto goals = make_spec_goals(s, arch);
   EXPECT_EQ(goals[2]->models(), std::vector<int>{0});
+}
+
+// `axes:` names the goal's axes; `loops:`, its former name, still reads,
+// and giving both is an error at the former one's line.
+TEST(SpecGoals, AxesAndTheirFormerNameLoops) {
+  const auto axes_of = [](const std::string& entry) {
+    const TuningSpec s =
+        parse_tuning_spec(without_goals("goals:\n  - " + entry + "\n"), source("specs/x.yaml"));
+    return std::get<StepTrackingGoalConfig>(s.goals[0]).axes;
+  };
+  EXPECT_EQ(axes_of("{kind: step_tracking, axes: [roll, yaw]}"),
+            (std::vector<std::string>{"roll", "yaw"}));
+  EXPECT_EQ(axes_of("{kind: step_tracking, loops: [pitch]}"), std::vector<std::string>{"pitch"});
+  const std::string msg = error_of([&] { axes_of("{kind: step_tracking, axes: [roll], loops: [yaw]}"); });
+  EXPECT_NE(msg.find("'loops' is the former name of 'axes'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("goals[0].loops"), std::string::npos) << msg;
 }
 
 TEST(SpecGoals, BadEntriesNameFileLineAndKeyPath) {

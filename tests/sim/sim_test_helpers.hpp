@@ -47,12 +47,12 @@ inline Architecture first_order_pi(double kaw) {
                       ""});
   d.plant_inputs = {"u"};
   d.plant_outputs = {"y"};
-  LoopSpec loop;
+  AxisSpec loop;
   loop.name = "y";
   loop.command = "r";
   loop.controlled = "y";
   loop.actuator = "u";
-  d.loops.push_back(loop);
+  d.axes.push_back(loop);
   const StateSpace model(Eigen::MatrixXd::Constant(1, 1, -1.0),
                          Eigen::MatrixXd::Constant(1, 1, 1.0), Eigen::MatrixXd::Constant(1, 1, 1.0),
                          Eigen::MatrixXd::Zero(1, 1), 0.0, {}, {{"u", ""}}, {{"y", ""}});

@@ -15,12 +15,12 @@ Diagram two_axes(double ts) {
   Diagram d;
   d.sample_time = ts;
   d.inputs = {"roll.cmd", "pitch.cmd"};
-  LoopSpec roll, pitch;
+  AxisSpec roll, pitch;
   roll.name = "roll";
   roll.command = "roll.cmd";
   pitch.name = "pitch";
   pitch.command = "pitch.cmd";
-  d.loops = {roll, pitch};
+  d.axes = {roll, pitch};
   return d;
 }
 

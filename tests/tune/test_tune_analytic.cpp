@@ -388,10 +388,10 @@ TEST(Tune, ReportsNameEveryStartAndGoal) {
   o.starts = 2;
   o.threads = 1;
   const TuneResult r = tune(arch, p.goal_pointers(), p.factory(), o);
-  const std::string brief = r.summary.BriefReport();
+  const std::string brief = r.summary.brief_report();
   EXPECT_NE(brief.find("(feasible)"), std::string::npos) << brief;
   EXPECT_NE(brief.find(fmt::format("soft {:.4g}", r.summary.soft)), std::string::npos) << brief;
-  const std::string full = r.summary.FullReport();
+  const std::string full = r.summary.full_report();
   EXPECT_NE(full.find("circle"), std::string::npos);
   EXPECT_NE(full.find("m1"), std::string::npos);
   EXPECT_NE(full.find("setup"), std::string::npos);

@@ -84,13 +84,13 @@ Architecture pi_architecture(double kp0, double ki0) {
   d.blocks.push_back(block("delay", "ref_delay", {"ref_a"}, {"ref_b"}));
   d.blocks.push_back(block("feedforward", "ref2", {"ref_b"}, {"yr"},
                            {fixed("a", 0.0), fixed("b", r2), fixed("c", 1.0)}));
-  LoopSpec loop;
+  AxisSpec loop;
   loop.name = "y";
   loop.command = "r";
   loop.controlled = "y";
   loop.reference = "yr";
   loop.actuator = "u";
-  d.loops = {loop};
+  d.axes = {loop};
 
   BlockSpec plant;
   plant.type = "plant";

@@ -43,7 +43,7 @@ struct CascadedAxis {
   // Overrides of the axis's parameters by local name (kP, a, wn, ...): start
   // values, tunable flags, bounds.
   std::vector<ParameterOverride> parameters;
-  std::string context;  // "file:line: key.path" for messages
+  std::string location;  // "file:line: key.path" for messages
 };
 
 struct CascadedInnerLoopSpec {

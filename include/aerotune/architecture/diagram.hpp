@@ -19,14 +19,16 @@ struct BlockInstance {
   std::vector<std::string> input_signals;
   // Signal bound to each output port, in port order; "" leaves an output unused.
   std::vector<std::string> output_signals;
-  // Prefix of this block's parameter names: parameter kP of a block in group
-  // "roll" is "roll.kP". Empty: the block's own name is the prefix.
-  std::string group;
+  // The axis the block belongs to, the prefix of its parameter names:
+  // parameter kP of a block of axis "roll" is "roll.kP". Empty: the block's
+  // own name is the prefix.
+  std::string axis;
 };
 
-// One controlled loop (an "axis" of the cascaded inner loop): the signals
-// that analysis, step metrics and the goals refer to by axis name.
-struct LoopSpec {
+// An axis: one controlled loop (roll, pitch, yaw, heave of the cascaded
+// inner loop), the signals that analysis, step metrics, the goals and the
+// command line (--axis) refer to by its name.
+struct AxisSpec {
   std::string name;        // "roll"
   std::string command;     // exogenous command signal, e.g. "roll.cmd"
   std::string controlled;  // controlled variable, e.g. "phi"
@@ -51,7 +53,7 @@ struct Diagram {
   std::vector<std::string> plant_outputs;
   std::vector<std::string> inputs;           // exogenous input signals
   std::vector<std::string> analysis_points;  // signals where loops can be opened / injected
-  std::vector<LoopSpec> loops;
+  std::vector<AxisSpec> axes;
 
   Diagram() = default;
   Diagram(Diagram&&) = default;

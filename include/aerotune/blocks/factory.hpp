@@ -21,7 +21,7 @@ struct ParameterOverride {
   std::optional<double> lower;   // bounds (tunable only; default unbounded or the type's)
   std::optional<double> upper;
   std::string unit;              // when given, must equal the parameter's unit (a check)
-  std::string context;           // "file:line: key.path" prefix for messages; may be empty
+  std::string location;          // "file:line: key.path" prefix for messages; may be empty
 };
 
 struct BlockSpec {
@@ -34,7 +34,7 @@ struct BlockSpec {
   std::vector<double> signs;
   std::vector<std::string> input_names;
   std::optional<StateSpace> model;  // plant only
-  std::string context;              // "file:line: key.path" prefix for messages; may be empty
+  std::string location;             // "file:line: key.path" prefix for messages; may be empty
 };
 
 // Throws InputError (prefixed with the context) for an unknown type or

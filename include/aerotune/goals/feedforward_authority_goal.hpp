@@ -1,6 +1,6 @@
 // Feedforward authority (time domain): the feedforward part of the actuator
 // command, for a command step, stays within a share of the actuator range.
-// Per loop and model, with u_ff the loop's LoopSpec feedforward_output (in
+// Per loop and model, with u_ff the loop's AxisSpec feedforward_output (in
 // controller units, before the notch; the axis sign does not change |u_ff|)
 // after a step of `step_size` on the loop's command at t = 0:
 //   value = max_k |u_ff[k]| / limit,   limit = fraction * (upper - lower) / 2,
@@ -28,7 +28,7 @@ struct FeedforwardAuthorityGoalConfig {
   GoalCommon common;
   // Loops (by name) whose feedforward is bounded; empty = every loop with a
   // command and a feedforward_output.
-  std::vector<std::string> loops;
+  std::vector<std::string> axes;
   double step_size = 1.0;        // command step (command units), finite, != 0
   double fraction = 0.3;         // allowed share of the actuator half-range, > 0
   double actuator_lower = -1.0;  // actuator range (controller units), lower < upper

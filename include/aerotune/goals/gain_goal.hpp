@@ -3,7 +3,7 @@
 // H the closed-loop transfer from an injection at `from` to the measured
 // `to` (every loop closed; see Architecture). The reference spec's
 // feedforward bound, max |FF| <= 29.5 dB, is this goal on each axis's
-// LoopSpec feedforward_input -> feedforward_output (the default pairs).
+// AxisSpec feedforward_input -> feedforward_output (the default pairs).
 // Pieces per pair: the `peaks` largest refined local maxima over the grid.
 #pragma once
 
@@ -27,7 +27,7 @@ struct GainGoalConfig {
   // feedforward path when `loops` is empty too) contributes its
   // feedforward_input -> feedforward_output.
   std::vector<GainPair> pairs;
-  std::vector<std::string> loops;
+  std::vector<std::string> axes;
   double bound_db = 0.0;  // max |H| bound (dB), finite
   int peaks = 3;          // smooth pieces per pair and model, >= 1
 };

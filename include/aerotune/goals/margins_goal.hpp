@@ -51,7 +51,7 @@ struct MarginsGoalConfig {
   int peaks = 3;  // smooth pieces per point and model, >= 1
 };
 
-// Throws InputError (prefixed with config.common.context) for unknown
+// Throws InputError (prefixed with config.common.location) for unknown
 // points or models, bad requirements or piece counts.
 std::unique_ptr<Goal> make_margins_goal(const MarginsGoalConfig& config,
                                         const Architecture& architecture);

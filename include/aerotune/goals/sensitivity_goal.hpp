@@ -37,7 +37,7 @@ struct SensitivityGoalConfig {
 };
 
 // The profile a config describes (its points, or the short form).
-// Throws InputError prefixed with config.common.context.
+// Throws InputError prefixed with config.common.location.
 BoundProfile sensitivity_bound(const SensitivityGoalConfig& config);
 
 std::unique_ptr<Goal> make_sensitivity_goal(const SensitivityGoalConfig& config,

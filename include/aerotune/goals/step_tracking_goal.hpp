@@ -2,7 +2,7 @@
 // TuningGoal.StepTracking: per loop and model, after a unit step on the
 // loop's command at t = 0,
 //   gap   = ||y - y_ref||_2 / ||1 - y_ref||_2,   value = gap / target_gap,
-// y the loop's LoopSpec controlled variable, y_ref its LoopSpec reference
+// y the loop's AxisSpec controlled variable, y_ref its AxisSpec reference
 // (the command filter's own output in the cascaded inner loop: the
 // reference model is the command filter, the source's choice). The norms
 // are over the samples k = 0..N, N = round(horizon_s / Ts) (both ends), so
@@ -26,7 +26,7 @@ struct StepTrackingGoalConfig {
   GoalCommon common{"", false, {}, ""};  // soft by default
   // Loops (by name); empty = every loop with a command, a controlled
   // variable and a reference.
-  std::vector<std::string> loops;
+  std::vector<std::string> axes;
   double horizon_s = 3.0;   // simulated time after the step (s), >= Ts
   double target_gap = 1.0;  // value = gap / target_gap (dimensionless), > 0
 };

@@ -73,6 +73,9 @@ class YamlNode {
   bool has(const std::string& key) const;
   YamlNode required(const std::string& key) const;
   std::optional<YamlNode> optional(const std::string& key) const;
+  // `optional(key)`, or the value of the key's former name `former` (so that
+  // older files still read); both given is an error.
+  std::optional<YamlNode> optional_renamed(const std::string& key, const std::string& former) const;
   // Fails on the first key not in `allowed` (at that key's line), with
   // " (did you mean 'x'?)" or, when nothing is close, the list of valid keys.
   void check_keys(const std::vector<std::string>& allowed) const;

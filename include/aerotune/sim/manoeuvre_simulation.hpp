@@ -37,9 +37,9 @@ struct ManoeuvreRun {
 // for a doublet, start + 7T for 3-2-1-1, the last table time for a table.
 double manoeuvre_end_time(const Manoeuvre& manoeuvre);
 
-// The command-filter block of `loop` (LoopSpec::command_filter), or null
+// The command-filter block of `loop` (AxisSpec::command_filter), or null
 // when the loop names none or the diagram has no block of that name.
-const BlockInstance* command_filter_block(const Diagram& diagram, const LoopSpec& loop);
+const BlockInstance* command_filter_block(const Diagram& diagram, const AxisSpec& loop);
 
 // Every loop's reference signals, diagram order: the outputs of its command
 // filter block (reference and rate reference), else its `reference` signal.

@@ -99,10 +99,10 @@ struct TuneSummary {
 
   // One line: "soft 0.396, hard 0.998 (feasible), start 3 of 8, converged,
   // 412 evaluations, 0.61 s".
-  std::string BriefReport() const;
+  std::string brief_report() const;
   // Several lines: the brief line, timing per phase, every start, every
   // goal on every model.
-  std::string FullReport() const;
+  std::string full_report() const;
 };
 
 }  // namespace aerotune
