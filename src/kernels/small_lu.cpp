@@ -100,7 +100,7 @@ AEROTUNE_CLONE_INLINE void solve_lanes(int n, const double* re, const double* im
 
 }  // namespace
 
-// The closure of a helicopter's four actuators unrolled, other sizes looped.
+// Four plant inputs (a helicopter's four controls) unrolled, other sizes looped.
 AEROTUNE_VECTOR_CLONES void lu_factor_lanes(int n, double* re, double* im, double* pivot_rows,
                                             double* inverse_re, double* inverse_im) {
   if (n == 4) {

@@ -17,8 +17,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Relative size below which a singular value or a Krylov residual counts as
 // zero: sqrt(eps), as MATLAB's minreal. Deciding that a subspace is invariant
-// is ill-conditioned: on the R-50 model rounding leaves Krylov residuals of
-// 1e-11..1e-9 |A| where the structure says zero, and genuine ones are >= 5e-5 |A|.
+// is ill-conditioned: on identified flight models rounding leaves Krylov
+// residuals around 1e-11..1e-9 |A| where the structure says zero, while
+// genuine ones are orders of magnitude larger.
 constexpr double kRankTolerance = 1.4901161193847656e-08;
 
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a) {

@@ -1,5 +1,5 @@
 // The `cascaded-inner-loop` template: from a short axis table, the full
-// diagram of the reference architecture (../shared/reference/tuning-problem.md).
+// diagram of the reference architecture (docs/reference/tuning-problem.md).
 //
 // Per attitude axis (roll, pitch, yaw), signals prefixed "<axis>.":
 //   cmd --cf--> ref, rate_ref_cf;   rate_ref = rate_ref_cf + w_tc

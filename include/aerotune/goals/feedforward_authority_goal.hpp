@@ -7,8 +7,8 @@
 // over the samples k = 0..N, N = round(horizon_s / Ts), and, when
 // include_final_value, the steady state |u_ff[inf]| too (the limit of a
 // stable closed loop, C (I - A)^-1 B + D), so a slowly rising feedforward
-// is bounded for all time, not only within the horizon. The reference spec:
-// 1-unit step, range [-1, 1], fraction 0.3: |u_ff| <= 0.3.
+// is bounded for all time, not only within the horizon. E.g. a 1-unit
+// step, range [-1, 1] and fraction 0.3 ask for |u_ff| <= 0.3.
 // Pieces per loop: the `peaks` largest local maxima of |u_ff[k]| over k
 // (a sample not below its neighbours; each is smooth while it stays the
 // local maximum), then the steady state. Gradients: exact, by the adjoint of

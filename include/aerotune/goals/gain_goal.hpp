@@ -1,9 +1,9 @@
 // Gain between two named signals: per signal pair and model
 //   value = max_w |H(w)| / bound,   bound = 10^(bound_db / 20),
 // H the closed-loop transfer from an injection at `from` to the measured
-// `to` (every loop closed; see Architecture). The reference spec's
-// feedforward bound, max |FF| <= 29.5 dB, is this goal on each axis's
-// AxisSpec feedforward_input -> feedforward_output (the default pairs).
+// `to` (every loop closed; see Architecture). A feedforward bound (max
+// |FF| <= 29.5 dB, say) is this goal on each axis's AxisSpec
+// feedforward_input -> feedforward_output (the default pairs).
 // Pieces per pair: the `peaks` largest refined local maxima over the grid.
 #pragma once
 

@@ -1,7 +1,7 @@
 // Stability margins at analysis points, loop at a time (every other loop
 // closed), on every model the goal names.
 //
-// Disk method (default), the reference spec's measure: the disk size that
+// Disk method (default): the disk size that
 // guarantees the required margins,
 //   alpha = max(2 (g - 1)/(g + 1), 2 tan(PM/2)),   g = 10^(GM/20)
 // (6 dB and 45 deg give 0.8284), and per point

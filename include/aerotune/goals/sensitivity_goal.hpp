@@ -2,8 +2,8 @@
 //   value = max_w |S(w)| / B(w),
 // B a bound profile (bound_profile.hpp): points (Hz, dB) joined on a
 // log-frequency axis, or the short form "|S| <= peak_db everywhere, and
-// <= low_db at and below low_frequency_hz" (the reference spec: 5 dB, and
-// -21.2 dB at and below 0.05 Hz). A step in the bound is a breakpoint:
+// <= low_db at and below low_frequency_hz" (e.g. 5 dB, and -21.2 dB at
+// and below 0.05 Hz). A step in the bound is a breakpoint:
 // peaks are found and refined within each segment of the profile, and the
 // segment ends count as candidate peaks with the segment's own (one-sided)
 // bound, so at a step frequency the tighter side holds. Pieces per point:

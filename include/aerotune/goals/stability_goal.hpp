@@ -4,7 +4,7 @@
 //   value = 1 + (Re s + min_decay) / decay_scale,
 // so value <= 1 exactly when -Re s >= min_decay (|z| <= exp(-min_decay Ts)),
 // and an unstable pole (Re s > 0) has value > 1 + min_decay / decay_scale.
-// The reference spec: min_decay = 0.01 1/s. Pieces per model: the `poles`
+// The default min_decay is 0.01 1/s. Pieces per model: the `poles`
 // slowest poles. Gradients by eigenvalue perturbation (simple eigenvalues).
 #pragma once
 

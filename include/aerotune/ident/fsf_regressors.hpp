@@ -1,5 +1,5 @@
 // Frequency-sampling-filter (FSF) model of a stable system that settles in N
-// samples (reference: shared/reference/fsf-step-identification.md, sec. 2).
+// samples (docs/reference/fsf-step-identification.md, sec. 2).
 //
 //   G(z) = G(0) F_0(z) + sum_{l=1}^{m} [ R_l F_R,l(z) + I_l F_I,l(z) ],  m = (n-1)/2,
 //   w_l = 2 pi l / N,  G(e^{j w_l}) = R_l + j I_l.

@@ -1,5 +1,5 @@
-// The outward command-filter sweep (../shared/reference/tuning-problem.md,
-// "The outward sweep"): each axis's command-filter natural frequency wn is
+// The outward command-filter sweep (docs/reference/tuning-problem.md, "The
+// outward sweep"): each axis's command-filter natural frequency wn is
 // raised step by step, re-tuning every goal at each step from the previous
 // step's gains (the soft goal's reference model is the command filter, so
 // it moves with wn), until a hard goal can no longer be met or the
@@ -44,8 +44,8 @@ struct SweepOptions {
   bool together = false;
 
   // The large step of the actuator check: step_deg (deg, converted to rad)
-  // on an axis with an angle; rate_step (command units, e.g. ft/s for the
-  // R-50's climb rate) on a rate-only axis. > 0.
+  // on an axis with an angle; rate_step (command units, e.g. ft/s for a
+  // climb rate) on a rate-only axis. > 0.
   double step_deg = 30.0;
   double rate_step = 5.0;
   // The actuators count as fully used when the largest actuator command

@@ -121,11 +121,10 @@ struct TuneOptions {
   // point is known, the start also stops when the best soft value has not
   // come down by soft_tolerance * soft over the last 5 * soft_tolerance_window
   // iterations, feasible or not: a solver that left its best point for an
-  // infeasible region and does not come back (an Ipopt start spent 1300 of
-  // its 1551 evaluations so). Termination kSoftTolerance. Local solvers
-  // spend most of their time polishing the last 0.1 % (the reference tune:
-  // ~60 evaluations to 0.2741, 390 more to 0.2739). 0 disables the test
-  // (dimensionless, >= 0; window >= 1 iterations).
+  // infeasible region and does not come back (Ipopt can spend most of a
+  // start so). Termination kSoftTolerance. Local solvers otherwise spend
+  // most of their evaluations polishing the last 0.1 %. 0 disables the
+  // test (dimensionless, >= 0; window >= 1 iterations).
   double soft_tolerance = 1e-3;
   int soft_tolerance_window = 10;
   // A start that fails a stabilising goal (Goal::stabilising(): the
