@@ -49,11 +49,38 @@ aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::
 aerotune_module(export DEPS aerotune_sim aerotune_problem fmt::fmt)
 aerotune_module(sweep DEPS aerotune_tune aerotune_problem aerotune_sim fmt::fmt)
 
+# aerotune::aerotune: every module, for programs that use the engine.
+add_library(aerotune_library INTERFACE)
+set_target_properties(aerotune_library PROPERTIES EXPORT_NAME aerotune)
+target_link_libraries(aerotune_library INTERFACE ${AEROTUNE_ALL_MODULES})
+add_library(aerotune::aerotune ALIAS aerotune_library)
+
 file(GLOB AEROTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(aerotune ${AEROTUNE_CLI_SOURCES})
 target_include_directories(aerotune PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(aerotune PRIVATE ${AEROTUNE_ALL_MODULES} CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(aerotune PRIVATE AEROTUNE_VERSION="${PROJECT_VERSION}")
+
+# Installation: the tool, the public headers, the static libraries and a
+# CMake package, so that another project does
+#   find_package(aerotune REQUIRED)
+#   target_link_libraries(app PRIVATE aerotune::aerotune)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS aerotune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ${AEROTUNE_ALL_MODULES} aerotune_library EXPORT aerotuneTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/aerotune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(AEROTUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/aerotune)
+install(EXPORT aerotuneTargets NAMESPACE aerotune:: DESTINATION ${AEROTUNE_CMAKE_DIR})
+configure_package_config_file(cmake/aerotuneConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/aerotuneConfig.cmake
+                              INSTALL_DESTINATION ${AEROTUNE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/aerotuneConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/aerotuneConfig.cmake
+              ${PROJECT_BINARY_DIR}/aerotuneConfigVersion.cmake
+        DESTINATION ${AEROTUNE_CMAKE_DIR})
 
 if(AEROTUNE_BUILD_TESTS)
   enable_testing()

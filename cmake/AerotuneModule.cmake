@@ -9,8 +9,10 @@ function(aerotune_module name)
     return()
   endif()
   add_library(aerotune_${name} STATIC ${sources})
+  # Installed and exported as aerotune::${name} (aerotune::aerotune is all of them).
+  set_target_properties(aerotune_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(aerotune_${name}
-    PUBLIC ${PROJECT_SOURCE_DIR}/include
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
     PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(aerotune_${name} PUBLIC Eigen3::Eigen ${ARG_DEPS})
   target_compile_definitions(aerotune_${name} PRIVATE AEROTUNE_VERSION="${PROJECT_VERSION}")

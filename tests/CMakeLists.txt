@@ -34,3 +34,10 @@ if(AEROTUNE_BUILD_BENCHMARKS)
     target_compile_definitions(${bench_name} PRIVATE AEROTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+
+# The installed package, used by a separate project (examples/consumer).
+add_test(NAME InstallAndConsume
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/install-and-consume
+                 -P ${PROJECT_SOURCE_DIR}/tests/consumer/install_and_consume.cmake)
+set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 600)

@@ -1,0 +1,70 @@
+# Installs the build to a fresh prefix, builds examples/consumer against the
+# installed package (find_package(aerotune), aerotune::aerotune), runs it on
+# the reference spec, and checks that its one-start gains are the bits of
+# tests/fixtures/tune/reference-gains.txt.
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P install_and_consume.cmake
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "${var} is not set")
+  endif()
+endforeach()
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 0)
+    message(FATAL_ERROR "failed (${code}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(installed bin/aerotune include/aerotune/aerotune.hpp lib/cmake/aerotune/aerotuneConfig.cmake)
+  if(NOT EXISTS ${prefix}/${installed})
+    message(FATAL_ERROR "the install has no ${installed}")
+  endif()
+endforeach()
+if(EXISTS ${prefix}/include/aerotune/kernels OR EXISTS ${prefix}/include/kernels)
+  message(FATAL_ERROR "private kernel headers were installed")
+endif()
+
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/consumer -B ${WORK_DIR}/build
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build -j2)
+run(${WORK_DIR}/build/tune_reference ${SOURCE_DIR}/specs/r50-inner-loop.yaml)
+set(output "${run_output}")
+if(NOT output MATCHES "feasible")
+  message(FATAL_ERROR "the consumer's tune is not feasible:\n${output}")
+endif()
+
+# Python's float.hex() keeps trailing zeros, C's %a drops them: compare the
+# shortest form.
+function(normalise hex out)
+  string(REGEX REPLACE "0+p" "p" hex "${hex}")
+  string(REGEX REPLACE "\\.p" "p" hex "${hex}")
+  set(${out} "${hex}" PARENT_SCOPE)
+endfunction()
+
+file(STRINGS ${SOURCE_DIR}/tests/fixtures/tune/reference-gains.txt fixture REGEX "^one-start ")
+list(LENGTH fixture expected_count)
+set(compared 0)
+foreach(line IN LISTS fixture)
+  string(REPLACE " " ";" fields "${line}")
+  list(GET fields 1 name)
+  list(GET fields 2 want)
+  normalise("${want}" want)
+  string(REGEX MATCH "(^|\n)${name} ([^\n]+)" found "${output}")
+  if(NOT found)
+    message(FATAL_ERROR "the consumer printed no ${name}:\n${output}")
+  endif()
+  normalise("${CMAKE_MATCH_2}" got)
+  if(NOT got STREQUAL want)
+    message(FATAL_ERROR "${name}: the installed library gives ${got}, the fixture ${want}")
+  endif()
+  math(EXPR compared "${compared} + 1")
+endforeach()
+if(compared EQUAL 0 OR NOT compared EQUAL expected_count)
+  message(FATAL_ERROR "compared ${compared} of ${expected_count} parameters")
+endif()
+message(STATUS "install and consume: ${compared} parameters, the fixture's bits")
