@@ -1,67 +1,14 @@
-// Shared fixtures for the architecture tests.
+// The architecture tests' request shapes on the reference loop
+// (support/reference_problem.hpp).
 #pragma once
 
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "aerotune/architecture/architecture.hpp"
-#include "aerotune/architecture/cascaded_inner_loop.hpp"
-#include "aerotune/blocks/factory.hpp"
-#include "aerotune/io/model_file.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune::testing {
-
-inline std::string source_path(const std::string& relative) {
-  return std::string(AEROTUNE_SOURCE_DIR) + "/" + relative;
-}
-
-inline std::unique_ptr<Block> plant_block(const StateSpace& model, double ts,
-                                          const std::string& name = "plant") {
-  BlockSpec spec;
-  spec.type = "plant";
-  spec.name = name;
-  spec.sample_time = ts;
-  spec.model = model;
-  return make_block(spec);
-}
-
-// The reference axis table (../shared/reference/tuning-problem.md).
-inline CascadedInnerLoopSpec reference_table() {
-  CascadedInnerLoopSpec spec;
-  spec.sample_time = 0.01;
-  const auto axis = [](const char* name, const char* actuator, double sign, const char* angle,
-                       const char* rate, double wn_hz, std::optional<NotchSettings> notch) {
-    CascadedAxis a;
-    a.name = name;
-    a.actuator = actuator;
-    a.sign = sign;
-    a.angle = angle;
-    a.rate = rate;
-    a.wn_hz = wn_hz;
-    a.notch = notch;
-    return a;
-  };
-  spec.axes = {axis("roll", "dlat", 1.0, "phi", "p", 1.3, NotchSettings{11.880, 0.2241, 30.0, 1.0}),
-               axis("pitch", "dlon", -1.0, "theta", "q", 1.3, NotchSettings{8.366, 0.2032, 30.0, 1.0}),
-               axis("yaw", "dped", 1.0, "psi", "r", 1.5, std::nullopt),
-               axis("heave", "dcol", 1.0, "", "hdot", 0.8, std::nullopt)};
-  return spec;
-}
-
-// The reference architecture around the three shipped R-50 models.
-inline Architecture reference_architecture() {
-  std::vector<std::unique_ptr<Block>> plants;
-  std::vector<std::string> names;
-  for (const char* file : {"models/r50-hover.yaml", "models/r50-hover-soft-rotor.yaml",
-                           "models/r50-hover-stiff-rotor.yaml"}) {
-    const Model model = load_model_file(source_path(file));
-    plants.push_back(plant_block(model.system, 0.01));
-    names.push_back(model.name);
-  }
-  return Architecture(expand_cascaded_inner_loop(reference_table()), std::move(plants), names);
-}
 
 // Frequency-response channels of the reference loop with outputs of every
 // kind: plant outputs, plant inputs (X itself), inner controller signals that

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "../architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 #include "aerotune/goals/goal_context.hpp"
 #include "aerotune/goals/goal_factory.hpp"
 

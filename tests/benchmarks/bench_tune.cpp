@@ -16,6 +16,7 @@
 
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {
@@ -26,7 +27,7 @@ struct ReferenceProblem {
   std::vector<std::unique_ptr<Goal>> goals;  // the spec's: what `aerotune tune` solves
 
   ReferenceProblem()
-      : spec(load_tuning_spec(std::string(AEROTUNE_SOURCE_DIR) + "/specs/r50-inner-loop.yaml")),
+      : spec(testing::reference_spec()),
         architecture(build_architecture(spec)),
         goals(make_spec_goals(spec, architecture)) {}
 };

@@ -6,7 +6,7 @@
 
 #include "cli/run_cli.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 namespace {
 
 TEST(AnalyzeCommand, ReferenceSpecStartGainsStabiliseEveryModel) {
@@ -74,4 +74,4 @@ TEST(SpecCommand, ExpandPrintsEveryBlock) {
 }
 
 }  // namespace
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

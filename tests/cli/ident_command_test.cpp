@@ -17,7 +17,7 @@
 #include "cli/run_cli.hpp"
 #include "ident/test_systems.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 namespace {
 
 const std::string kSpec = "specs/r50-inner-loop.yaml";  // run_cli runs in the source dir
@@ -368,4 +368,4 @@ TEST(IdentCommand, FsfSpecOptionsAreCheckedBeforeTheRecord) {
 }
 
 }  // namespace
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

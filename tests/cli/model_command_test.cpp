@@ -20,8 +20,8 @@ namespace {
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-using test::lines_of;
-using test::run_cli;
+using testing::lines_of;
+using testing::run_cli;
 
 const char* const kModel = "models/r50-hover.yaml";
 
@@ -139,7 +139,7 @@ TEST(ModelInfo, JsonFileGivesTheSameReportAsYaml) {
 TEST(ModelInfo, DiscretePoleAtTheOriginIsNullNotAMadeUpNumber) {
   // z = 0 (a one-sample delay) has s = ln(0)/Ts = -inf: no finite wn exists.
   // z = 0.5 at Ts = 0.01 s: s = ln(0.5)/0.01, wn = 100 ln 2 rad/s, zeta = 1.
-  const std::string path = test::write_temp_file(
+  const std::string path = testing::write_temp_file(
       "format: aerotune-model/1\nname: delay\nsample_time: 0.01\nstates: [x1, x2]\n"
       "inputs: [u]\noutputs: [y]\nA: [[0, 0], [0, 0.5]]\nB: [[1], [1]]\nC: [[1, 1]]\n",
       ".yaml");
@@ -298,14 +298,14 @@ TEST(ModelFreqresp, ChannelWithNoPathIsExactlyZeroAndSaysSo) {
 
 TEST(ModelFreqresp, OutputFileIsWrittenAtomically) {
   namespace fs = std::filesystem;
-  const fs::path dir = test::temp_path(".d");
+  const fs::path dir = testing::temp_path(".d");
   fs::create_directory(dir);
   const std::string target = (dir / "out.csv").string();
   const auto r = run_cli({"model", "freqresp", kModel, "--from", "dlat", "--to", "p", "--hz",
                           "0.1:10:20", "-o", target});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out, "");
-  const std::string written = test::read_text_file(target);
+  const std::string written = testing::read_text_file(target);
   EXPECT_EQ(lines_of(written).size(), 21u);
   EXPECT_THAT(written, StartsWith("hz,mag_db,phase_deg,re,im\n"));
   int files = 0;
@@ -318,7 +318,7 @@ TEST(ModelFreqresp, OutputFileIsWrittenAtomically) {
   const auto bad = run_cli({"model", "freqresp", kModel, "--from", "dlat", "--to", "nope", "--hz",
                             "1", "-o", target});
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_EQ(test::read_text_file(target), written);
+  EXPECT_EQ(testing::read_text_file(target), written);
   fs::remove_all(dir);
 }
 
@@ -330,12 +330,12 @@ TEST(ModelErrors, MissingFile) {
 }
 
 TEST(ModelErrors, TypoedKeyNamesLineAndSuggestion) {
-  std::string text = test::read_text_file(std::string(AEROTUNE_SOURCE_DIR) + "/" + kModel);
+  std::string text = testing::read_text_file(std::string(AEROTUNE_SOURCE_DIR) + "/" + kModel);
   const auto at = text.find("\nsample_time:");
   ASSERT_NE(at, std::string::npos);
   text.replace(at + 1, 11, "sampel_time");
   const int line = static_cast<int>(std::count(text.begin(), text.begin() + at + 1, '\n')) + 1;
-  const std::string path = test::write_temp_file(text, ".yaml");
+  const std::string path = testing::write_temp_file(text, ".yaml");
   for (const auto& args : {std::vector<std::string>{"model", "info", path},
                            std::vector<std::string>{"model", "freqresp", path, "--from", "dlat",
                                                     "--to", "p", "--hz", "1"}}) {
@@ -349,7 +349,7 @@ TEST(ModelErrors, TypoedKeyNamesLineAndSuggestion) {
 }
 
 TEST(ModelErrors, MalformedFile) {
-  const std::string path = test::write_temp_file("format: aerotune-model/1\nA: [[1, 2]\n", ".yaml");
+  const std::string path = testing::write_temp_file("format: aerotune-model/1\nA: [[1, 2]\n", ".yaml");
   const auto r = run_cli({"model", "info", path, "--json"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.out, "");

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace aerotune::test {
+namespace aerotune::testing {
 
 struct CliResult {
   int exit_code = -1;  // the process's exit status; -1 if it did not exit normally
@@ -79,4 +79,4 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

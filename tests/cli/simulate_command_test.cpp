@@ -20,7 +20,7 @@
 #include "aerotune/problem/tuning_spec.hpp"
 #include "cli/run_cli.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 namespace {
 
 const char* kSpec = "specs/r50-inner-loop.yaml";
@@ -335,4 +335,4 @@ TEST(SimulateCommand, BadManoeuvreOrOptionsIsExitTwoAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

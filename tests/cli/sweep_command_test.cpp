@@ -8,7 +8,7 @@
 
 #include "cli/run_cli.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 namespace {
 
 const std::string kSpec = "tests/fixtures/sweep/roll-only.yaml";
@@ -66,4 +66,4 @@ TEST(SweepCommand, BadInputIsExitTwoAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

@@ -9,7 +9,7 @@
 
 #include "cli/run_cli.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 namespace {
 
 const std::string kSpec = "tests/fixtures/tune/heave-only.yaml";
@@ -150,4 +150,4 @@ TEST(TuneCommand, BadInputIsExitTwoAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

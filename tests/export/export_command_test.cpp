@@ -18,7 +18,7 @@ namespace aerotune {
 namespace {
 
 namespace fs = std::filesystem;
-using export_test::TempDir;
+using testing::TempDir;
 
 constexpr const char* kSpec = "specs/r50-inner-loop.yaml";
 
@@ -29,7 +29,7 @@ class ExportCommand : public ::testing::Test {
     dir_ = std::make_unique<TempDir>();
     const TuningSpec spec = load_tuning_spec(testing::source_path(kSpec));
     Architecture arch = build_architecture(spec);
-    for (const auto& [name, v] : export_test::test_gains()) {
+    for (const auto& [name, v] : testing::feedforward_gains()) {
       if (arch.parameter(arch.parameter_index(name)).tunable) arch.set_parameter(arch.parameter_index(name), v);
     }
     GainsFile g = gains_from_architecture(arch);
@@ -43,7 +43,7 @@ class ExportCommand : public ::testing::Test {
     g.goals = {{"margins", "disk_margin", "nominal", true, 0.97}};
     gains_text_ = format_gains_file(g);
     gains_path_ = dir_->file("gains.yaml");
-    export_test::write_text(gains_path_, gains_text_);
+    testing::write_text(gains_path_, gains_text_);
   }
   static void TearDownTestSuite() { dir_.reset(); }
 
@@ -68,7 +68,7 @@ std::string ExportCommand::gains_text_, ExportCommand::gains_path_;
 TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   const std::string header = dir_->file("out/r50_gains.h");
   const std::string src = dir_->file("src");
-  const auto r = test::run_cli({"export", gains_path_, "--spec", kSpec, "--c-header", header,
+  const auto r = testing::run_cli({"export", gains_path_, "--spec", kSpec, "--c-header", header,
                                 "--prefix", "r50", "--float", "--c-source", src});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
@@ -86,16 +86,16 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   p.gains_path = gains_path_;
   for (const char* file : {"models/r50-hover.yaml", "models/r50-hover-soft-rotor.yaml",
                            "models/r50-hover-stiff-rotor.yaml"}) {
-    p.model_hashes.push_back(content_hash(export_test::read_text(testing::source_path(file))));
+    p.model_hashes.push_back(content_hash(testing::read_text(testing::source_path(file))));
   }
   CExportOptions options;
   options.prefix = "r50";
   options.precision = CPrecision::kFloat;
   options.header_file = "r50_gains.h";
   const CExport want = export_c(arch, p, options);
-  EXPECT_EQ(export_test::read_text(header), want.gains_header);
-  EXPECT_EQ(export_test::read_text(src + "/r50_controller.h"), want.controller_header);
-  EXPECT_EQ(export_test::read_text(src + "/r50_controller.c"), want.controller_source);
+  EXPECT_EQ(testing::read_text(header), want.gains_header);
+  EXPECT_EQ(testing::read_text(src + "/r50_controller.h"), want.controller_header);
+  EXPECT_EQ(testing::read_text(src + "/r50_controller.c"), want.controller_source);
   // The gains made it in: a tuned value, and the provenance.
   const std::string h = want.gains_header;
   EXPECT_NE(h.find("#define R50_ROLL_KP "), std::string::npos);
@@ -107,11 +107,11 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
 
   // Same inputs, same bytes.
   const std::string again = dir_->file("again/r50_gains.h");
-  ASSERT_EQ(test::run_cli({"export", gains_path_, "--spec", kSpec, "--c-header", again, "--prefix", "r50",
+  ASSERT_EQ(testing::run_cli({"export", gains_path_, "--spec", kSpec, "--c-header", again, "--prefix", "r50",
                            "--float"})
                 .exit_code,
             0);
-  EXPECT_TRUE(export_test::read_text(again) == export_test::read_text(header));
+  EXPECT_TRUE(testing::read_text(again) == testing::read_text(header));
 }
 
 // Each bad input: exit 2, a message naming the problem, and no file written.
@@ -136,12 +136,12 @@ TEST_F(ExportCommand, BadInputWritesNothing) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     const std::string gains = c.gains.empty() ? gains_path_ : dir_->file("bad" + std::to_string(i) + ".yaml");
-    if (!c.gains.empty()) export_test::write_text(gains, c.gains);
+    if (!c.gains.empty()) testing::write_text(gains, c.gains);
     const std::string header = dir_->file("bad" + std::to_string(i) + "/gains.h");
     const std::string src = dir_->file("bad" + std::to_string(i) + "-src");
     std::vector<std::string> args = {"export", gains, "--spec", kSpec, "--c-header", header, "--c-source", src};
     args.insert(args.end(), c.extra.begin(), c.extra.end());
-    const auto r = test::run_cli(args);
+    const auto r = testing::run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.what << ": " << r.err;
     if (!c.gains.empty()) {

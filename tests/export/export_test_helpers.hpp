@@ -18,31 +18,14 @@
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/export/c_export.hpp"
 #include "aerotune/sim/discrete_controller.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 
-namespace aerotune::export_test {
+namespace aerotune::testing {
 
-// Gains of a design that flies the hover model (closed loop stable; checked
-// in generated_code_test), every tunable off its default, feedforward on.
-// Also sets fixed parameters (the roll actuator range).
-inline const std::vector<std::pair<const char*, double>>& test_gains() {
-  static const std::vector<std::pair<const char*, double>> gains = {
-      {"roll.kP", 0.35},   {"roll.kI", 0.2},    {"roll.kD", 0.06},   {"roll.a", 0.3},
-      {"roll.b", 0.6},     {"roll.c", 0.1},    {"pitch.kP", 0.5},   {"pitch.kI", 0.3},
-      {"pitch.kD", 0.1},   {"pitch.a", 0.2},    {"pitch.b", 0.5},    {"pitch.c", 0.1},
-      {"yaw.kP", 0.6},     {"yaw.kI", 0.2},     {"yaw.kD", 0.1},     {"yaw.a", -0.1},
-      {"yaw.b", 0.4},      {"yaw.c", 0.05},     {"heave.kP", 0.05},  {"heave.kI", 0.02},
-      {"heave.a", 0.5},    {"heave.b", 0.7},    {"heave.c", 0.02},
-      // A narrower lateral-cyclic range, so the roll manoeuvre saturates.
-      {"roll.sat.lower", -0.25}, {"roll.sat.upper", 0.25}};
-  return gains;
-}
-
-inline Architecture tuned_reference_architecture() {
-  Architecture arch = testing::reference_architecture();
-  for (const auto& [name, v] : test_gains()) arch.set_parameter(arch.parameter_index(name), v);
-  return arch;
-}
+// A design that flies the hover model (closed loop stable; checked in
+// generated_code_test), every tunable off its default, feedforward on, and a
+// narrower roll actuator range.
+inline Architecture tuned_reference_architecture() { return reference_with_feedforward_gains(); }
 
 // One run of the engine's controller: what went in and what came out.
 struct Recording {
@@ -200,4 +183,4 @@ inline DriverOutput parse_driver_output(const std::string& text, Eigen::Index st
   return out;
 }
 
-}  // namespace aerotune::export_test
+}  // namespace aerotune::testing

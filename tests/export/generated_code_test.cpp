@@ -18,7 +18,7 @@
 namespace aerotune {
 namespace {
 
-using export_test::TempDir;
+using testing::TempDir;
 
 const char* const kCFlags = "gcc -std=c99 -pedantic -Wall -Wextra -Werror";
 const char* const kCxxFlags = "g++ -Wall -Wextra -Werror";
@@ -45,18 +45,18 @@ class GeneratedCode : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    arch_ = std::make_unique<Architecture>(export_test::tuned_reference_architecture());
-    recording_ = std::make_unique<export_test::Recording>(export_test::record_manoeuvre(
-        *arch_, export_test::manoeuvre_commands(*arch_, kSteps), kResetAt));
+    arch_ = std::make_unique<Architecture>(testing::tuned_reference_architecture());
+    recording_ = std::make_unique<testing::Recording>(testing::record_manoeuvre(
+        *arch_, testing::manoeuvre_commands(*arch_, kSteps), kResetAt));
     num_states_ = static_cast<int>(recording_->final_state.size());
-    export_test::write_text(dir_->file("input.txt"),
-                            export_test::driver_input(*recording_, arch_->num_signals(), num_states_));
-    export_test::Recording few = *recording_;  // a few steps, for the slow valgrind runs
+    testing::write_text(dir_->file("input.txt"),
+                            testing::driver_input(*recording_, arch_->num_signals(), num_states_));
+    testing::Recording few = *recording_;  // a few steps, for the slow valgrind runs
     few.commands.conservativeResize(3, Eigen::NoChange);
     few.measurements.conservativeResize(3, Eigen::NoChange);
     few.reset_at = 1;
-    export_test::write_text(dir_->file("input-short.txt"),
-                            export_test::driver_input(few, arch_->num_signals(), num_states_));
+    testing::write_text(dir_->file("input-short.txt"),
+                            testing::driver_input(few, arch_->num_signals(), num_states_));
 
     // Two exports: double under the default prefix, float under another.
     for (const bool single : {false, true}) {
@@ -70,9 +70,9 @@ class GeneratedCode : public ::testing::Test {
       const CExport out = export_c(*arch_, provenance, options);
       const std::string sub = dir_->file(options.prefix);
       std::filesystem::create_directories(sub);
-      export_test::write_text(sub + "/" + options.header_file, out.gains_header);
-      export_test::write_text(sub + "/" + out.controller_header_file, out.controller_header);
-      export_test::write_text(sub + "/" + out.controller_source_file, out.controller_source);
+      testing::write_text(sub + "/" + options.header_file, out.gains_header);
+      testing::write_text(sub + "/" + out.controller_header_file, out.controller_header);
+      testing::write_text(sub + "/" + out.controller_source_file, out.controller_source);
     }
 
     variants_ = {{"c99-double", "aerotune", false, false, false},
@@ -84,10 +84,10 @@ class GeneratedCode : public ::testing::Test {
     std::string script;
     for (auto& v : variants_) script += compile_command(v) + " &\n";
     script += "wait\n";
-    export_test::run_shell(script);
+    testing::run_shell(script);
     for (auto& v : variants_) {
-      v.log = export_test::read_text(dir_->file(v.name + ".log"));
-      const std::string rc = export_test::read_text(dir_->file(v.name + ".rc"));
+      v.log = testing::read_text(dir_->file(v.name + ".log"));
+      const std::string rc = testing::read_text(dir_->file(v.name + ".rc"));
       v.compile_status = rc.empty() ? -1 : std::stoi(rc);
     }
   }
@@ -127,15 +127,15 @@ class GeneratedCode : public ::testing::Test {
   }
 
   // Runs a compiled driver on the recorded inputs and parses its output.
-  static export_test::DriverOutput run(const Variant& v, const std::string& wrapper = "") {
+  static testing::DriverOutput run(const Variant& v, const std::string& wrapper = "") {
     const std::string out = v.binary + ".out";
-    const int rc = export_test::run_shell(wrapper + " " + v.binary + " " + dir_->file("input.txt") +
+    const int rc = testing::run_shell(wrapper + " " + v.binary + " " + dir_->file("input.txt") +
                                           " " + out + " 2>" + out + ".err");
     if (rc != 0) {
       throw std::runtime_error(v.name + " exited " + std::to_string(rc) + ": " +
-                               export_test::read_text(out + ".err"));
+                               testing::read_text(out + ".err"));
     }
-    return export_test::parse_driver_output(export_test::read_text(out), kSteps,
+    return testing::parse_driver_output(testing::read_text(out), kSteps,
                                             recording_->actuators.cols(), arch_->num_signals(),
                                             num_states_);
   }
@@ -164,8 +164,8 @@ class GeneratedCode : public ::testing::Test {
   void expect_matches_engine(const std::string& name, double tolerance) {
     const Variant& v = variant(name);
     ASSERT_EQ(v.compile_status, 0) << v.name << " failed to compile:\n" << v.log;
-    const export_test::DriverOutput got = run(v);
-    const export_test::Recording& want = *recording_;
+    const testing::DriverOutput got = run(v);
+    const testing::Recording& want = *recording_;
     Eigen::Index row = 0, col = 0;
     // Actuators: relative, near zero relative to the actuator range (1).
     const double act_error = max_relative_error(
@@ -197,14 +197,14 @@ class GeneratedCode : public ::testing::Test {
   static constexpr int kResetAt = 150;  // reset mid-run, mid-doublet
   static std::unique_ptr<TempDir> dir_;
   static std::unique_ptr<Architecture> arch_;
-  static std::unique_ptr<export_test::Recording> recording_;
+  static std::unique_ptr<testing::Recording> recording_;
   static int num_states_;
   static std::vector<Variant> variants_;
 };
 
 std::unique_ptr<TempDir> GeneratedCode::dir_;
 std::unique_ptr<Architecture> GeneratedCode::arch_;
-std::unique_ptr<export_test::Recording> GeneratedCode::recording_;
+std::unique_ptr<testing::Recording> GeneratedCode::recording_;
 int GeneratedCode::num_states_ = 0;
 std::vector<Variant> GeneratedCode::variants_;
 
@@ -252,34 +252,34 @@ TEST_F(GeneratedCode, FloatCxxMatchesEngineTo1e5) { expect_matches_engine("cxx-f
 TEST_F(GeneratedCode, FloatBuildDiffersFromDoubleAtFloatRoundOff) {
   const Variant& v = variant("c99-float");
   ASSERT_EQ(v.compile_status, 0) << v.log;
-  const export_test::DriverOutput got = run(v);
+  const testing::DriverOutput got = run(v);
   const double diff = (got.actuators - recording_->actuators).cwiseAbs().maxCoeff();
   EXPECT_GT(diff, 1e-9);
 }
 
 TEST_F(GeneratedCode, ValgrindFindsNoErrors) {
-  if (!export_test::have_program("valgrind")) GTEST_SKIP() << "valgrind is not installed";
+  if (!testing::have_program("valgrind")) GTEST_SKIP() << "valgrind is not installed";
   const Variant& v = variant("c99-double");
   ASSERT_EQ(v.compile_status, 0) << v.log;
   const std::string vg = "valgrind --error-exitcode=1 --leak-check=full -q --log-file=" +
                          dir_->file("valgrind.log");
-  EXPECT_NO_THROW(run(v, vg)) << export_test::read_text(dir_->file("valgrind.log"));
-  EXPECT_EQ(export_test::read_text(dir_->file("valgrind.log")), "");
+  EXPECT_NO_THROW(run(v, vg)) << testing::read_text(dir_->file("valgrind.log"));
+  EXPECT_EQ(testing::read_text(dir_->file("valgrind.log")), "");
 }
 
 // The valgrind check can fail: the same driver with the state left
 // uninitialised (no init call) is reported.
 TEST_F(GeneratedCode, ValgrindReportsAMissingInit) {
-  if (!export_test::have_program("valgrind")) GTEST_SKIP() << "valgrind is not installed";
+  if (!testing::have_program("valgrind")) GTEST_SKIP() << "valgrind is not installed";
   const std::string sub = dir_->file("aerotune");
   const std::string bin = dir_->file("skip-init");
   const std::string src = std::string(AEROTUNE_SOURCE_DIR) + "/tests/export/controller_driver.c";
-  ASSERT_EQ(export_test::run_shell("gcc -std=c99 -O0 -g -I" + sub +
+  ASSERT_EQ(testing::run_shell("gcc -std=c99 -O0 -g -I" + sub +
                                    " -DSKIP_INIT -DCONTROLLER_HEADER='\"aerotune_controller.h\"'"
                                    " -DUPPER_PREFIX=AEROTUNE " + sub + "/aerotune_controller.c " +
                                    src + " -o " + bin + " 2>/dev/null"),
             0);
-  const int rc = export_test::run_shell("valgrind --error-exitcode=1 -q --log-file=/dev/null " + bin +
+  const int rc = testing::run_shell("valgrind --error-exitcode=1 -q --log-file=/dev/null " + bin +
                                         " " + dir_->file("input-short.txt") + " " + bin + ".out");
   EXPECT_EQ(rc, 1);
 }

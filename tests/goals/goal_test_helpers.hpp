@@ -16,39 +16,13 @@
 #include "aerotune/blocks/factory.hpp"
 #include "aerotune/goals/goal.hpp"
 #include "aerotune/goals/goal_context.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/diagram_builders.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune::testing {
 
 constexpr double kSmallTs = 0.01;
 
-inline ParameterOverride param(const std::string& name, double v, bool tunable = true) {
-  ParameterOverride o;
-  o.name = name;
-  o.value = v;
-  o.tunable = tunable;
-  return o;
-}
-
-inline BlockInstance make_instance(const std::string& type, const std::string& name,
-                                   std::vector<std::string> ins, std::vector<std::string> outs,
-                                   std::vector<ParameterOverride> params = {},
-                                   std::vector<double> signs = {}) {
-  BlockSpec spec;
-  spec.type = type;
-  spec.name = name;
-  spec.sample_time = kSmallTs;
-  spec.parameters = std::move(params);
-  spec.signs = std::move(signs);
-  return {make_block(spec), std::move(ins), std::move(outs), ""};
-}
-
-// G(s) = a / (s + a): input u, output y.
-inline StateSpace first_order(double a) {
-  return StateSpace(Eigen::MatrixXd::Constant(1, 1, -a), Eigen::MatrixXd::Constant(1, 1, a),
-                    Eigen::MatrixXd::Constant(1, 1, 1.0), Eigen::MatrixXd::Zero(1, 1), 0.0,
-                    {{"x", ""}}, {{"u", ""}}, {{"y", ""}});
-}
 
 struct SmallLoopOptions {
   double a = 3.0;          // plant pole (rad/s)
@@ -76,25 +50,25 @@ inline Architecture small_loop(const SmallLoopOptions& o = {}) {
   d.plant_outputs = {"y"};
   d.analysis_points = {"u"};
   if (o.pre_gain) {
-    d.blocks.push_back(make_instance("gain", "pre", {"cmd"}, {"cmd_g"}, {param("k", o.pre_k)}));
+    d.blocks.push_back(block_instance("gain", "pre", {"cmd"}, {"cmd_g"}, {parameter("k", o.pre_k)}));
   }
-  d.blocks.push_back(make_instance("command_filter", "cf", {o.pre_gain ? "cmd_g" : "cmd"},
+  d.blocks.push_back(block_instance("command_filter", "cf", {o.pre_gain ? "cmd_g" : "cmd"},
                                    {"ref", "rate"},
-                                   {param("wn", o.wn_hz, false), param("zeta", o.zeta, false)}));
-  d.blocks.push_back(make_instance("sum", "err", {"ref", "y"}, {"e"}, {}, {1, -1}));
+                                   {parameter("wn", o.wn_hz, false), parameter("zeta", o.zeta, false)}));
+  d.blocks.push_back(block_instance("sum", "err", {"ref", "y"}, {"e"}, {}, {1, -1}));
   if (o.pi) {
-    d.blocks.push_back(make_instance("pi", "c", {"e", "aw0"}, {"u_fb"},
-                                     {param("kP", o.k), param("kI", o.ki)}));
+    d.blocks.push_back(block_instance("pi", "c", {"e", "aw0"}, {"u_fb"},
+                                     {parameter("kP", o.k), parameter("kI", o.ki)}));
   } else {
-    d.blocks.push_back(make_instance("gain", "c", {"e"}, {"u_fb"}, {param("k", o.k)}));
+    d.blocks.push_back(block_instance("gain", "c", {"e"}, {"u_fb"}, {parameter("k", o.k)}));
   }
   const std::string ff_in = o.ff_on_ref ? "ref" : "rate";
-  d.blocks.push_back(make_instance("feedforward", "ff", {ff_in}, {"u_ff"},
-                                   {param("a", o.ff_a), param("b", o.ff_b), param("c", o.ff_c)}));
-  d.blocks.push_back(make_instance("sum", "usum", {"u_fb", "u_ff"}, {o.delay ? "u_c" : "u"}, {},
+  d.blocks.push_back(block_instance("feedforward", "ff", {ff_in}, {"u_ff"},
+                                   {parameter("a", o.ff_a), parameter("b", o.ff_b), parameter("c", o.ff_c)}));
+  d.blocks.push_back(block_instance("sum", "usum", {"u_fb", "u_ff"}, {o.delay ? "u_c" : "u"}, {},
                                    {1, 1}));
-  if (o.delay) d.blocks.push_back(make_instance("delay", "dly", {"u_c"}, {"u"}));
-  d.blocks.push_back(make_instance("gain", "exact", {"ref"}, {"yy"}, {param("k", o.g)}));
+  if (o.delay) d.blocks.push_back(block_instance("delay", "dly", {"u_c"}, {"u"}));
+  d.blocks.push_back(block_instance("gain", "exact", {"ref"}, {"yy"}, {parameter("k", o.g)}));
   AxisSpec axis;
   axis.name = "axis";
   axis.command = "cmd";

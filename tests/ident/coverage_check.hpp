@@ -15,7 +15,7 @@
 #include "aerotune/ident/relay.hpp"
 #include "ident/test_systems.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 
 // One simulated experiment on a known loop and its estimate.
 struct Scenario {
@@ -85,4 +85,4 @@ inline void check_coverage(const Scenario& s, double noise_std, double dist_std,
   std::printf("%s\n", figures.c_str());
 }
 
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

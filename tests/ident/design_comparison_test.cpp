@@ -14,9 +14,9 @@ namespace {
 TEST(DesignComparison, ContinuousLoopIsSampledByZoh) {
   // Continuous R-50 roll loop vs its ZOH discretisation stepped by the
   // tests' own simulator.
-  const StateSpace c = test::r50_roll_loop_continuous();
+  const StateSpace c = testing::r50_roll_loop_continuous();
   const DesignedStep d = designed_step_response(c, 0, 0, 0.01, 600);
-  const Eigen::VectorXd truth = test::true_step(test::r50_roll_loop(0.01), 600);
+  const Eigen::VectorXd truth = testing::true_step(testing::r50_roll_loop(0.01), 600);
   EXPECT_LT((d.step - truth).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_NEAR(d.dc_gain, 1.0, 1e-9);  // integral action
   EXPECT_TRUE(d.note.empty());
@@ -26,7 +26,7 @@ TEST(DesignComparison, ContinuousLoopIsSampledByZoh) {
 }
 
 TEST(DesignComparison, DiscreteLoopMustShareTheSampleTime) {
-  const StateSpace g = test::second_order(0.01, 5.0, 0.4);
+  const StateSpace g = testing::second_order(0.01, 5.0, 0.4);
   EXPECT_NO_THROW(designed_step_response(g, 0, 0, 0.01, 100));
   EXPECT_THROW(designed_step_response(g, 0, 0, 0.02, 100), InputError);
   EXPECT_THROW(designed_step_response(g, 1, 0, 0.01, 100), InputError);

@@ -39,7 +39,7 @@ Eigen::VectorXd cumsum(const Eigen::VectorXd& g, int samples) {
 // An FIR of length N inside the FSF model set: the impulse response made
 // from theta (the second-order loop's frequency response at the w_l).
 Eigen::VectorXd band_limited_fir(int n_settle, int n) {
-  const StateSpace sys = test::second_order(kDt, 5.0, 0.4);
+  const StateSpace sys = testing::second_order(kDt, 5.0, 0.4);
   const Eigen::VectorXd w = fsf_frequencies(n_settle, n);
   Eigen::VectorXd theta(n);
   for (int l = 0; l < w.size(); ++l) {
@@ -61,7 +61,7 @@ TEST(FsfEstimate, NoiseFreeFirLengthSystemIsExact) {
   const Eigen::VectorXd g = band_limited_fir(n_settle, n);
   RelayOptions ro;
   ro.duration_s = 12.0;
-  const RelayExperiment e = run_relay_experiment(test::second_order(kDt, 5.0, 0.4), {}, ro);
+  const RelayExperiment e = run_relay_experiment(testing::second_order(kDt, 5.0, 0.4), {}, ro);
   const Eigen::VectorXd y = convolve(g, e.u);
   FsfOptions o;
   o.settling_samples = n_settle;
@@ -104,7 +104,7 @@ TEST(FsfEstimate, DiscardTransientHandlesARecordNotStartedFromRest) {
   const Eigen::VectorXd g = band_limited_fir(n_settle, n);
   RelayOptions ro;
   ro.duration_s = 15.0;
-  const RelayExperiment e = run_relay_experiment(test::second_order(kDt, 5.0, 0.4), {}, ro);
+  const RelayExperiment e = run_relay_experiment(testing::second_order(kDt, 5.0, 0.4), {}, ro);
   const Eigen::VectorXd y_full = convolve(g, e.u);
   const int cut = 250;  // the record starts mid-experiment
   const Eigen::VectorXd u = e.u.tail(e.u.size() - cut), y = y_full.tail(y_full.size() - cut);
@@ -121,11 +121,11 @@ TEST(FsfEstimate, DiscardTransientHandlesARecordNotStartedFromRest) {
   EXPECT_GT((wrong.step - cumsum(g, n_settle)).cwiseAbs().maxCoeff(), 1e-3);
 }
 
-using test::check_coverage;
-using test::kSeeds;
-using test::Outcome;
-using test::run_scenario;
-using test::Scenario;
+using testing::check_coverage;
+using testing::kSeeds;
+using testing::Outcome;
+using testing::run_scenario;
+using testing::Scenario;
 
 // The three loops of the done-when: first order (tau 0.5 s), second order
 // with 25 % overshoot (wn 5 rad/s, zeta 0.4), the R-50 roll loop. N covers
@@ -133,9 +133,9 @@ using test::Scenario;
 // harmonics inside the modelled band (the relay on these loops oscillates
 // at 5-18 rad/s, above the 12.6 rad/s that n = 21, N = 500 would keep).
 std::vector<Scenario> scenarios() {
-  return {{"first order", test::first_order(kDt, 0.5), 400, 61, 0.3, 0.15},
-          {"second order", test::second_order(kDt, 5.0, 0.4), 300, 41, 0.3, 0.1},
-          {"R-50 roll loop", test::r50_roll_loop(kDt), 600, 81, 0.5, 0.1}};
+  return {{"first order", testing::first_order(kDt, 0.5), 400, 61, 0.3, 0.15},
+          {"second order", testing::second_order(kDt, 5.0, 0.4), 300, 41, 0.3, 0.1},
+          {"R-50 roll loop", testing::r50_roll_loop(kDt), 600, 81, 0.5, 0.1}};
 }
 
 // White measurement noise, std 0.01 (relay amplitude 0.3-0.5).
@@ -205,7 +205,7 @@ TEST(FsfEstimate, MetricsOfTheEstimateMatchTheLoop) {
   o.metrics.settling_band_fraction = 0.05;
   const FsfEstimate est = estimate_step_response(e.u, e.y, o);
   const StepMetrics truth =
-      step_metrics(est.t, test::true_step(s.sys, s.settling_samples), 1.0, o.metrics);
+      step_metrics(est.t, testing::true_step(s.sys, s.settling_samples), 1.0, o.metrics);
   EXPECT_TRUE(est.metrics_note.empty());
   EXPECT_NEAR(est.metrics.overshoot_pct, truth.overshoot_pct, 2.0);
   EXPECT_GT(truth.overshoot_pct, 20.0);

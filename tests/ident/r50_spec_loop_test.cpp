@@ -9,6 +9,7 @@
 #include "aerotune/problem/tuning_spec.hpp"
 #include "ident/coverage_check.hpp"
 #include "ident/test_systems.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 // 2.3 s, 9 % overshoot, GM 14 dB / PM 66 deg at dlat, nominal model).
 StateSpace spec_roll_loop() {
   Architecture arch = build_architecture(
-      load_tuning_spec(std::string(AEROTUNE_SOURCE_DIR) + "/specs/r50-inner-loop.yaml"));
+      testing::reference_spec());
   arch.set_parameter(arch.parameter_index("roll.kP"), 6.0);
   arch.set_parameter(arch.parameter_index("roll.kI"), 10.0);
   arch.set_parameter(arch.parameter_index("roll.kD"), 0.8);
@@ -28,7 +29,7 @@ StateSpace spec_roll_loop() {
 
 // N = 300 (3 s), n = 61 (up to 62.8 rad/s: the limit cycles at 5 and 9
 // rad/s and their odd harmonics), relay d = 0.5, eps = 0.1.
-test::Scenario spec_scenario() {
+testing::Scenario spec_scenario() {
   return {"R-50 spec roll loop", spec_roll_loop(), 300, 61, 0.5, 0.1};
 }
 
@@ -36,7 +37,7 @@ TEST(FsfEstimate, SpecRollLoopSettlesWithinN) {
   // The FSF model is an FIR of length N: check the loop nearly is one. The
   // lateral-velocity coupling (Lv, Yv) leaves a slow tail; it stays inside
   // 0.5 % of the final value from 3 s to 30 s.
-  const Eigen::VectorXd step = test::true_step(spec_roll_loop(), 3000);
+  const Eigen::VectorXd step = testing::true_step(spec_roll_loop(), 3000);
   EXPECT_LT((step.tail(2700).array() - 1.0).abs().maxCoeff(), 0.005);
   EXPECT_GT((step.head(300).array() - 1.0).abs().maxCoeff(), 0.05);  // it did move
 }
@@ -51,28 +52,28 @@ TEST(FsfEstimate, SpecRollLoopSettlesWithinN) {
 // (fsf_estimate_test.cpp: 0.06 white, 0.45 coloured).
 StateSpace tuned_roll_loop() {
   const std::string dir = std::string(AEROTUNE_SOURCE_DIR);
-  Architecture arch = build_architecture(load_tuning_spec(dir + "/specs/r50-inner-loop.yaml"));
+  Architecture arch = build_architecture(testing::reference_spec());
   const std::string gains = dir + "/tests/fixtures/tune/r50.gains.yaml";
   apply_gains(load_gains_file(gains), gains, arch);
   return arch.closed_loop(0, {"roll.cmd"}, {"phi"});
 }
 
-test::Scenario tuned_scenario() {
+testing::Scenario tuned_scenario() {
   return {"R-50 tuned roll loop", tuned_roll_loop(), 300, 101, 0.5, 0.1};
 }
 
 TEST(FsfEstimate, WhiteNoiseR50TunedRollLoop) {
-  test::check_coverage(tuned_scenario(), 0.01, 0, 0, 0.06);
+  testing::check_coverage(tuned_scenario(), 0.01, 0, 0, 0.06);
 }
 TEST(FsfEstimate, ColouredNoiseR50TunedRollLoop) {
-  test::check_coverage(tuned_scenario(), 0, 0.02, 0.9, 0.45);
+  testing::check_coverage(tuned_scenario(), 0, 0.02, 0.9, 0.45);
 }
 
 TEST(FsfEstimate, WhiteNoiseR50SpecRollLoop) {
-  test::check_coverage(spec_scenario(), 0.01, 0, 0, 0.03);
+  testing::check_coverage(spec_scenario(), 0.01, 0, 0, 0.03);
 }
 TEST(FsfEstimate, ColouredNoiseR50SpecRollLoop) {
-  test::check_coverage(spec_scenario(), 0, 0.02, 0.9, 0.2);
+  testing::check_coverage(spec_scenario(), 0, 0.02, 0.9, 0.2);
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ TEST(RelayExperiment, DescribingFunctionPredictsTheOscillation) {
 }
 
 TEST(RelayExperiment, FollowsTheScheduleAndTheHysteresis) {
-  const StateSpace loop = test::second_order(0.01, 5.0, 0.4);
+  const StateSpace loop = testing::second_order(0.01, 5.0, 0.4);
   RelayOptions o;
   o.noise_std = 0.02;
   o.schedule = {{RelayPath::kRelay, 3.0}, {RelayPath::kIntegratorRelay, 4.5}};
@@ -118,7 +118,7 @@ TEST(RelayExperiment, FollowsTheScheduleAndTheHysteresis) {
 }
 
 TEST(RelayExperiment, SameSeedSameRecordToTheLastBit) {
-  const StateSpace loop = test::r50_roll_loop(0.01);
+  const StateSpace loop = testing::r50_roll_loop(0.01);
   RelayOptions o;
   o.noise_std = 0.01;
   o.disturbance_std = 0.02;
@@ -167,7 +167,7 @@ TEST(Noise, GaussianAndAr1Statistics) {
 
 TEST(RelayExperiment, DisturbanceThroughAnInput) {
   // Loop with a second input d entering like the set point: y = G (r + d).
-  const StateSpace g = test::second_order(0.01, 5.0, 0.4);
+  const StateSpace g = testing::second_order(0.01, 5.0, 0.4);
   Eigen::MatrixXd b(2, 2);
   b << g.b(), g.b();
   const StateSpace loop(g.a(), b, g.c(), Eigen::MatrixXd::Zero(1, 2), 0.01, {},
@@ -186,7 +186,7 @@ TEST(RelayExperiment, DisturbanceThroughAnInput) {
 }
 
 TEST(RelayExperiment, BadOptionsAndLoopsAreInputErrors) {
-  const StateSpace loop = test::first_order(0.01, 0.5);
+  const StateSpace loop = testing::first_order(0.01, 0.5);
   RelayOptions o;
   o.disturbance_pole = 1.0;
   try {
@@ -204,7 +204,7 @@ TEST(RelayExperiment, BadOptionsAndLoopsAreInputErrors) {
   RelayChannels ch;
   ch.output = 3;
   EXPECT_THROW(run_relay_experiment(loop, ch, RelayOptions{}), InputError);
-  EXPECT_THROW(run_relay_experiment(test::r50_roll_loop_continuous(), {}, RelayOptions{}),
+  EXPECT_THROW(run_relay_experiment(testing::r50_roll_loop_continuous(), {}, RelayOptions{}),
                InputError);
   // A first-order loop has no describing-function limit cycle for the plain
   // relay (its Nyquist curve never reaches -1/N): reported, not invented.

@@ -7,7 +7,7 @@
 #include "aerotune/lti/discretize.hpp"
 #include "aerotune/lti/state_space.hpp"
 
-namespace aerotune::test {
+namespace aerotune::testing {
 
 // Exact ZOH of 1/(tau s + 1): y(k+1) = a y(k) + (1 - a) u(k), a = exp(-dt/tau).
 inline StateSpace first_order(double dt, double tau) {
@@ -83,4 +83,4 @@ inline Eigen::VectorXd true_step(const StateSpace& sys, int samples) {
   return simulate_siso(sys, Eigen::VectorXd::Ones(samples));
 }
 
-}  // namespace aerotune::test
+}  // namespace aerotune::testing

@@ -10,8 +10,10 @@
 
 #include "aerotune/core/error.hpp"
 
-namespace aerotune::io {
+namespace aerotune {
 namespace {
+
+using io::YamlNode;
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -276,4 +278,4 @@ TEST(YamlReader, Describe) {
 }
 
 }  // namespace
-}  // namespace aerotune::io
+}  // namespace aerotune

@@ -14,8 +14,10 @@
 #include <random>
 #include <vector>
 
-namespace aerotune::kernels {
+namespace aerotune {
 namespace {
+
+using namespace kernels;
 
 using cd = std::complex<double>;
 
@@ -145,4 +147,4 @@ TEST(SmallLu, LanesGiveTheOneMatrixBits) {
 }
 
 }  // namespace
-}  // namespace aerotune::kernels
+}  // namespace aerotune

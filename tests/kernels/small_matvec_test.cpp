@@ -11,8 +11,10 @@
 #include <random>
 #include <vector>
 
-namespace aerotune::kernels {
+namespace aerotune {
 namespace {
+
+using namespace kernels;
 
 // Values whose products and sums all round: random magnitudes over many
 // decades, both signs, and the odd signed zero.
@@ -116,4 +118,4 @@ TEST(SmallMatvec, AnInstructionSetOutsideTheListIsAnError) {
 }
 
 }  // namespace
-}  // namespace aerotune::kernels
+}  // namespace aerotune

@@ -12,6 +12,7 @@
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "io/io_test_helpers.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {
@@ -39,6 +40,24 @@ TEST(TuningSpec, ReferenceSpecMatchesTheReferenceProblem) {
   EXPECT_DOUBLE_EQ(axes[1].notch->zz, 0.2032);
   EXPECT_FALSE(axes[2].notch.has_value());
   EXPECT_DOUBLE_EQ(axes[3].wn_hz, 0.8);
+  // Against the table the tests state independently (support/reference_problem.hpp).
+  const CascadedInnerLoopSpec table = testing::reference_table();
+  ASSERT_EQ(table.axes.size(), axes.size());
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    EXPECT_EQ(axes[a].name, table.axes[a].name);
+    EXPECT_EQ(axes[a].actuator, table.axes[a].actuator);
+    EXPECT_EQ(axes[a].sign, table.axes[a].sign);
+    EXPECT_EQ(axes[a].angle, table.axes[a].angle);
+    EXPECT_EQ(axes[a].rate, table.axes[a].rate);
+    EXPECT_EQ(axes[a].wn_hz, table.axes[a].wn_hz);
+    ASSERT_EQ(axes[a].notch.has_value(), table.axes[a].notch.has_value()) << axes[a].name;
+    if (axes[a].notch) {
+      EXPECT_EQ(axes[a].notch->wz_rad_s, table.axes[a].notch->wz_rad_s);
+      EXPECT_EQ(axes[a].notch->zz, table.axes[a].notch->zz);
+      EXPECT_EQ(axes[a].notch->wp_rad_s, table.axes[a].notch->wp_rad_s);
+      EXPECT_EQ(axes[a].notch->zp, table.axes[a].notch->zp);
+    }
+  }
   const Architecture arch = build_architecture(s);
   EXPECT_EQ(arch.tunable_parameters().size(), 23u);
   const auto grid = frequency_grid_rad_s(s);
@@ -195,7 +214,7 @@ namespace {
 
 // analyze's margins and the goals measure on the same frequencies, to the bit.
 TEST(TuningSpec, AnalysisAndGoalsShareOneGrid) {
-  const TuningSpec spec = load_tuning_spec(testing::source("specs/r50-inner-loop.yaml"));
+  const TuningSpec& spec = testing::reference_spec();
   const Architecture arch = build_architecture(spec);
   const GoalContext context(arch, spec.goal_context);
   const std::vector<double> analysis = frequency_grid_rad_s(spec);

@@ -13,6 +13,7 @@
 
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {
@@ -42,8 +43,7 @@ std::string hex(double v) {
 void expect_fixture_bits(const std::string& run, int starts, int threads) {
   const auto fixture = read_fixture();
   ASSERT_EQ(fixture.count(run), 1U) << run;
-  const TuningSpec spec =
-      load_tuning_spec(std::string(AEROTUNE_SOURCE_DIR) + "/specs/r50-inner-loop.yaml");
+  const TuningSpec& spec = testing::reference_spec();
   Architecture architecture = build_architecture(spec);
   const auto goals = make_spec_goals(spec, architecture);
   TuneOptions options = spec.tuning;

@@ -13,7 +13,7 @@
 #include "aerotune/lti/step_metrics.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/sim/simulation_metrics.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 #include "sim/sim_test_helpers.hpp"
 
 namespace aerotune {

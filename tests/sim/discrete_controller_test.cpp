@@ -8,7 +8,7 @@
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/sim/discrete_controller.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {

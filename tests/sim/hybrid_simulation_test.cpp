@@ -11,7 +11,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 #include "sim/sim_test_helpers.hpp"
 
 namespace aerotune {

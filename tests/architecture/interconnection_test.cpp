@@ -13,6 +13,7 @@
 #include "aerotune/lti/frequency_response.hpp"
 #include "architecture/frequency_derivative_check.hpp"
 #include "architecture/test_helpers.hpp"
+#include "support/diagram_builders.hpp"
 
 namespace aerotune {
 namespace {
@@ -22,31 +23,12 @@ using testing::plant_block;
 
 constexpr double kTs = 0.01;
 
-StateSpace first_order_plant(double a) {
-  // G(s) = a / (s + a), input u, output y.
-  return StateSpace(Eigen::MatrixXd::Constant(1, 1, -a), Eigen::MatrixXd::Constant(1, 1, a),
-                    Eigen::MatrixXd::Constant(1, 1, 1.0), Eigen::MatrixXd::Zero(1, 1), 0.0,
-                    {{"x", ""}}, {{"u", ""}}, {{"y", ""}});
-}
+StateSpace first_order_plant(double a) { return testing::first_order(a); }
 
-BlockInstance block(const std::string& type, const std::string& name, std::vector<std::string> ins,
-                    std::vector<std::string> outs, std::vector<ParameterOverride> params = {},
-                    std::vector<double> signs = {}) {
-  BlockSpec spec;
-  spec.type = type;
-  spec.name = name;
-  spec.sample_time = kTs;
-  spec.parameters = std::move(params);
-  spec.signs = std::move(signs);
-  return {make_block(spec), std::move(ins), std::move(outs), ""};
-}
+using testing::block_instance;  // at Ts = 0.01 s, kTs
 
 ParameterOverride value(const std::string& name, double v, bool tunable = true) {
-  ParameterOverride o;
-  o.name = name;
-  o.value = v;
-  o.tunable = tunable;
-  return o;
+  return testing::parameter(name, v, tunable);
 }
 
 // r -> (+) -> k -> u -> plant -> y, e = r - y.
@@ -57,8 +39,8 @@ Diagram unity_feedback(double k) {
   d.plant_inputs = {"u"};
   d.plant_outputs = {"y"};
   d.analysis_points = {"u"};
-  d.blocks.push_back(block("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}));
-  d.blocks.push_back(block("gain", "k", {"e"}, {"u"}, {value("k", k)}));
+  d.blocks.push_back(block_instance("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}));
+  d.blocks.push_back(block_instance("gain", "k", {"e"}, {"u"}, {value("k", k)}));
   return d;
 }
 
@@ -213,7 +195,7 @@ TEST(Interconnection, UnconnectedSignalIsNamedWithSuggestion) {
 
 TEST(Interconnection, SignalDrivenTwiceIsNamed) {
   Diagram d = unity_feedback(1.0);
-  d.blocks.push_back(block("gain", "k2", {"e"}, {"u"}, {value("k", 1.0)}));
+  d.blocks.push_back(block_instance("gain", "k2", {"e"}, {"u"}, {value("k", 1.0)}));
   std::vector<std::unique_ptr<Block>> plants;
   plants.push_back(plant_block(first_order_plant(1.0), kTs));
   const std::string msg =
@@ -226,8 +208,8 @@ TEST(Interconnection, SignalDrivenTwiceIsNamed) {
 TEST(Interconnection, AlgebraicLoopIsNamed) {
   // e = r - v, v = 2 e: a loop of direct feedthrough inside the controller.
   Diagram d = unity_feedback(1.0);
-  d.blocks[0] = block("sum", "err", {"r", "v"}, {"e"}, {}, {1, -1});
-  d.blocks.push_back(block("gain", "fb", {"e"}, {"v"}, {value("k", 2.0)}));
+  d.blocks[0] = block_instance("sum", "err", {"r", "v"}, {"e"}, {}, {1, -1});
+  d.blocks.push_back(block_instance("gain", "fb", {"e"}, {"v"}, {value("k", 2.0)}));
   std::vector<std::unique_ptr<Block>> plants;
   plants.push_back(plant_block(first_order_plant(1.0), kTs));
   const std::string msg =

@@ -12,6 +12,8 @@
 #include "aerotune/goals/goal_factory.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "support/diagram_builders.hpp"
+#include "support/reference_problem.hpp"
 
 namespace aerotune {
 namespace {
@@ -21,35 +23,10 @@ constexpr double kPole = 2.0;   // plant a / (s + a), a in rad/s
 constexpr double kPStar = 1.5;  // the reference loop's gains
 constexpr double kIStar = 1.0;  // 1/s
 
-ParameterOverride fixed(const std::string& name, double v) {
-  ParameterOverride o;
-  o.name = name;
-  o.value = v;
-  o.tunable = false;
-  return o;
-}
+using testing::fixed;
+using testing::tunable;
 
-ParameterOverride tunable(const std::string& name, double v, double lower, double upper) {
-  ParameterOverride o;
-  o.name = name;
-  o.value = v;
-  o.tunable = true;
-  o.lower = lower;
-  o.upper = upper;
-  return o;
-}
-
-BlockInstance block(const std::string& type, const std::string& name, std::vector<std::string> ins,
-                    std::vector<std::string> outs, std::vector<ParameterOverride> params = {},
-                    std::vector<double> signs = {}) {
-  BlockSpec spec;
-  spec.type = type;
-  spec.name = name;
-  spec.sample_time = kTs;
-  spec.parameters = std::move(params);
-  spec.signs = std::move(signs);
-  return {make_block(spec), std::move(ins), std::move(outs), ""};
-}
+using testing::block_instance;  // at Ts = 0.01 s, kTs
 
 // r -> (+) e -> PI(kP, kI) -> u -> plant -> y, e = r - y; and, open loop
 // (the frequency evaluation allows no loop that bypasses the plant), the
@@ -75,14 +52,14 @@ Architecture pi_architecture(double kp0, double ki0) {
   const double root = std::sqrt(sum * sum - 4.0 * product);
   const double r1 = 0.5 * (sum + root);
   const double r2 = 0.5 * (sum - root);
-  d.blocks.push_back(block("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}));
-  d.blocks.push_back(block("pi", "pi", {"e", "e"}, {"u"},
+  d.blocks.push_back(block_instance("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}));
+  d.blocks.push_back(block_instance("pi", "pi", {"e", "e"}, {"u"},
                            {tunable("kP", kp0, 0.0, 10.0), tunable("kI", ki0, 0.0, 20.0),
                             fixed("kaw", 0.0)}));
-  d.blocks.push_back(block("feedforward", "ref1", {"r"}, {"ref_a"},
+  d.blocks.push_back(block_instance("feedforward", "ref1", {"r"}, {"ref_a"},
                            {fixed("a", z0), fixed("b", r1), fixed("c", g * kPStar)}));
-  d.blocks.push_back(block("delay", "ref_delay", {"ref_a"}, {"ref_b"}));
-  d.blocks.push_back(block("feedforward", "ref2", {"ref_b"}, {"yr"},
+  d.blocks.push_back(block_instance("delay", "ref_delay", {"ref_a"}, {"ref_b"}));
+  d.blocks.push_back(block_instance("feedforward", "ref2", {"ref_b"}, {"yr"},
                            {fixed("a", 0.0), fixed("b", r2), fixed("c", 1.0)}));
   AxisSpec loop;
   loop.name = "y";
@@ -189,7 +166,7 @@ TEST(TuneGoals, DefaultEvaluatorAgreesWithTheGoalsDirectly) {
 // evaluated without one): the values and gradients must be those of a
 // fresh evaluator, bit for bit, on the reference spec's goals (every kind).
 TEST(TuneGoals, SamePointAgainMatchesAFreshEvaluator) {
-  const TuningSpec spec = load_tuning_spec(AEROTUNE_SOURCE_DIR "/specs/r50-inner-loop.yaml");
+  const TuningSpec& spec = testing::reference_spec();
   const Architecture arch = build_architecture(spec);
   const auto owned = make_spec_goals(spec, arch);
   std::vector<const Goal*> goals;

@@ -8,7 +8,7 @@
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
 #include "aerotune/io/model_file.hpp"
-#include "architecture/test_helpers.hpp"
+#include "support/reference_problem.hpp"
 #include "sim/sim_test_helpers.hpp"
 
 namespace aerotune {
