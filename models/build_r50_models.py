@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Builds the Yamaha R-50 hover model files from the published derivative table.
 
-Source of every number: ../shared/reference/r50-hover-model.md (Mettler, Tischler
+Source of every number: docs/reference/r50-hover-model.md (Mettler, Tischler
 and Kanade, AHS 55th Forum, 1999; Mettler, Kluwer, 2003), as read from the public
 repository dronefreak/system-identification-helicopter, file
 src/algorithms/ga/mettler.mat. g = 32.2 ft/s^2 (that repository's 9.8 is wrong
@@ -247,7 +247,7 @@ def main():
     g_extra = {
         "g_ft_s2": repr(G),
         "units": "ft, s, rad; inputs are normalised stick deflections",
-        "reference": "shared/reference/r50-hover-model.md",
+        "reference": "docs/reference/r50-hover-model.md",
     }
     files = {}
 

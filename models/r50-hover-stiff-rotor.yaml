@@ -20,7 +20,7 @@ metadata:
     Lb_scale: "1.2"
     Ma_scale: "1.2"
     g_ft_s2: "32.2"
-    reference: "shared/reference/r50-hover-model.md"
+    reference: "docs/reference/r50-hover-model.md"
     tau_f_scale: "0.8"
     units: "ft, s, rad; inputs are normalised stick deflections"
     variant: "stiff-rotor"

@@ -17,7 +17,7 @@ metadata:
   description: "Flight-identified linear hover model with rotor (a, b) and stabilizer-bar (c, d) flapping and the yaw-damper gyro state (rfb), plus heading psi (psi' = r) and the output hdot = -w. Continuous time."
   extra:
     g_ft_s2: "32.2"
-    reference: "shared/reference/r50-hover-model.md"
+    reference: "docs/reference/r50-hover-model.md"
     units: "ft, s, rad; inputs are normalised stick deflections"
     variant: "nominal"
 sample_time: 0  # continuous

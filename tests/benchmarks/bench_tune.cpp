@@ -1,4 +1,4 @@
-// The reference tune (../shared/reference/tuning-problem.md, "The reference
+// The reference tune (docs/reference/tuning-problem.md, "The reference
 // spec, exactly"): specs/r50-inner-loop.yaml as `aerotune tune` reads it
 // (start values, bounds, the reference goals), tuned
 // with one start on one thread and with N starts on every thread.

@@ -30,7 +30,7 @@ inline StateSpace second_order(double dt, double wn, double zeta) {
   return discretize(StateSpace(a, b, c, d), dt);
 }
 
-// Roll attitude loop of the Yamaha R-50 in hover (shared/reference/
+// Roll attitude loop of the Yamaha R-50 in hover (docs/reference/
 // r50-hover-model.md, lateral states phi, p, b, d; v and the longitudinal
 // coupling left out) closed by dlat = kp (r - phi) + ki int(r - phi) - kd p,
 // kp = 3.5, ki = 6, kd = 0.5: 5 states, poles -1.26 .. -20, ~21 % overshoot,
