@@ -10,8 +10,10 @@ namespace aerotune::cli {
 // runs the command; it throws aerotune::Error on failure (main maps that to
 // the exit code) and returns normally on success.
 void register_model_commands(CLI::App& app);
-// aerotune relay, aerotune fsf (src/cli/ident_commands.cpp).
-void register_ident_commands(CLI::App& app);
+// aerotune relay (src/cli/relay_command.cpp).
+void register_relay_command(CLI::App& app);
+// aerotune fsf (src/cli/fsf_command.cpp).
+void register_fsf_command(CLI::App& app);
 // aerotune spec expand (src/cli/spec_command.cpp).
 void register_spec_commands(CLI::App& app);
 // aerotune analyze (src/cli/analyze_command.cpp).

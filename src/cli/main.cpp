@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("aerotune ") + AEROTUNE_VERSION);
 
   aerotune::cli::register_model_commands(app);
-  aerotune::cli::register_ident_commands(app);
+  aerotune::cli::register_fsf_command(app);
+  aerotune::cli::register_relay_command(app);
   aerotune::cli::register_spec_commands(app);
   aerotune::cli::register_analyze_command(app);
   aerotune::cli::register_export_command(app);

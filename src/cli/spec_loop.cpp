@@ -11,6 +11,7 @@
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "cli/output.hpp"
 
 namespace aerotune::cli {
 
@@ -86,6 +87,42 @@ bool is_tuning_spec_file(const std::string& path) {
            static_cast<bool>(root["architecture"]);
   } catch (const YAML::Exception&) {
     return false;
+  }
+}
+
+nlohmann::ordered_json spec_loop_json(const SpecLoop& l) {
+  using Json = nlohmann::ordered_json;
+  Json j = {{"model", l.model_name},
+            {"spec", l.spec_path},
+            {"gains", l.start_values ? Json(nullptr) : Json(l.gains_path)},
+            {"axis", l.axis}};
+  if (l.start_values) j["gains_note"] = "no gains file: the spec's start values";
+  return j;
+}
+
+void require_sample_time(const SpecLoop& l, double dt) {
+  const double ts = l.system.sample_time();
+  if (std::abs(ts - dt) > 1e-9 * dt) {
+    throw InputError(fmt::format("--dt {}: the loop of {} runs at the controller's sample time {} s",
+                                 format_exact(dt), l.spec_path, format_exact(ts)));
+  }
+}
+
+int channel_index(const StateSpace& sys, const std::string& flag, const std::string& name,
+                  bool input, const std::string& file) {
+  const int count = input ? sys.num_inputs() : sys.num_outputs();
+  if (name.empty()) {
+    if (count == 1) return 0;
+    const auto names = channel_names(input ? sys.inputs() : sys.outputs());
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i) list += (i ? ", " : "") + names[i];
+    throw InputError(fmt::format("{}: the model has {} {}s ({}): name one with {}", file, count,
+                                 input ? "input" : "output", list, flag));
+  }
+  try {
+    return input ? sys.input_index(name) : sys.output_index(name);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{} {}: {}", flag, name, e.what()));
   }
 }
 

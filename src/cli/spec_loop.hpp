@@ -1,10 +1,11 @@
 // One loop of a tuning spec as a plain closed-loop system: spec + gains +
 // axis (+ model) -> the discrete StateSpace from the loop's command to its
 // controlled variable, every loop closed. For the commands that work on a
-// single tuned loop (relay, fsf --spec; simulate could share find_axis and
-// find_model).
+// single tuned loop (relay, fsf --spec; simulate shares find_axis and
+// find_model), and what they report of it.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -56,5 +57,15 @@ SpecLoop load_spec_loop(const SpecLoopRequest& request);
 // key `aerotune`, which model files do not have). False for anything else,
 // including unreadable files: the caller's own loader reports those.
 bool is_tuning_spec_file(const std::string& path);
+
+// Where a loop from --spec/--gains/--axis came from, for JSON reports.
+nlohmann::ordered_json spec_loop_json(const SpecLoop& loop);
+// The loop runs at the controller's sample time; a record at `dt` must too
+// (InputError naming --dt otherwise).
+void require_sample_time(const SpecLoop& loop, double dt);
+// Index of the channel `name` of a model file's closed loop, input or
+// output ("" picks the only one); InputError naming `flag` and `file`.
+int channel_index(const StateSpace& system, const std::string& flag, const std::string& name,
+                  bool input, const std::string& file);
 
 }  // namespace aerotune::cli
