@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,12 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
     ma.stable = is_stable(cl, options.min_decay);
     out.models.push_back(std::move(ma));
   }
+  // Margins and step metrics describe a stable loop.
+  const auto unstable_note = [&](int m) {
+    return fmt::format("the closed loop of model '{}' is unstable (largest |z| = {:.6g})",
+                       arch.model_name(m), out.models[m].spectral_radius);
+  };
+  const auto unstable = [&](int m) { return !(out.models[m].spectral_radius < 1.0); };
 
   // Loop at a time at each analysis point: S_ii from the joint injection,
   // L = 1/S - 1.
@@ -39,15 +46,21 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
     const double nyquist = M_PI / ts;
     for (std::size_t i = 0; i < d.analysis_points.size(); ++i) {
       for (int m = 0; m < arch.num_models(); ++m) {
+        LoopAnalysis la;
+        la.point = d.analysis_points[i];
+        la.model = m;
+        if (unstable(m)) {
+          la.valid = false;
+          la.note = unstable_note(m) + ": margins do not apply";
+          out.loops.push_back(std::move(la));
+          continue;
+        }
         const LoopTransfer loop = [&](double w) -> std::complex<double> {
           // DC: z = 1 is a pole of every integrator; L is unbounded there.
           if (w <= 1e-12 * nyquist) return {std::numeric_limits<double>::infinity(), 0.0};
           fr.evaluate_at(std::min(w, nyquist), s);
           return 1.0 / s[m](static_cast<int>(i), static_cast<int>(i)) - 1.0;
         };
-        LoopAnalysis la;
-        la.point = d.analysis_points[i];
-        la.model = m;
         la.margins = compute_loop_margins(loop, options.grid_rad_s, ts, options.margins);
         out.loops.push_back(std::move(la));
       }
@@ -56,14 +69,32 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
 
   // Command steps.
   const int steps = static_cast<int>(std::llround(options.step_horizon_s / ts)) + 1;
-  for (const AxisSpec& loop : d.axes) {
-    if (loop.command.empty()) continue;
+  for (const AxisSpec& axis : d.axes) {
+    if (axis.command.empty()) continue;
     for (int m = 0; m < arch.num_models(); ++m) {
-      const StateSpace cl = arch.closed_loop(m, {loop.command}, {loop.controlled, loop.actuator});
-      const SimulationResult r = simulate(cl, Eigen::MatrixXd::Constant(steps, 1, options.step_size));
+      const StateSpace cl = arch.closed_loop(m, {axis.command}, {axis.controlled, axis.actuator});
       StepAnalysis sa;
-      sa.axis = loop.name;
+      sa.axis = axis.name;
       sa.model = m;
+      const std::vector<Pole> seen = unstable(m) ? unstable_poles_of_channel(cl, 0, {0, 1})
+                                                 : std::vector<Pole>{};
+      if (!seen.empty()) {
+        out.models[m].unstable_axes.push_back(axis.name);
+        sa.valid = false;
+        double largest = 0.0;
+        for (const Pole& p : seen) largest = std::max(largest, std::abs(p.value));
+        sa.note = fmt::format("the step response diverges: {} unstable pole(s) seen, largest |z| = {:.6g}",
+                              seen.size(), largest);
+        out.steps.push_back(std::move(sa));
+        continue;
+      }
+      const SimulationResult r = simulate(cl, Eigen::MatrixXd::Constant(steps, 1, options.step_size));
+      if (!r.y.allFinite()) {  // an unstable pole the modal test could not separate
+        sa.valid = false;
+        sa.note = unstable_note(m) + ": the step response diverges";
+        out.steps.push_back(std::move(sa));
+        continue;
+      }
       sa.metrics = step_metrics(r.t, r.y.col(0), r.y.col(1), options.step_size);
       out.steps.push_back(std::move(sa));
     }

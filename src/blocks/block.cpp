@@ -8,10 +8,10 @@
 #include <utility>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "kernels/complex_arithmetic.hpp"
 #include "kernels/instruction_sets.hpp"
 #include "kernels/lanes.hpp"
-#include "blocks/suggestion.hpp"
 
 // GCC notes at each lane helper's call that a 32-byte vector would be
 // returned differently without AVX: none is, the helpers are always inlined.
@@ -40,7 +40,7 @@ int find_port(const Channels& ports, const std::string& port, const std::string&
     if (ports[i].name == port) return static_cast<int>(i);
   }
   throw InputError(fmt::format("block '{}' has no {} port '{}'{}", block, group, port,
-                               blocks_detail::suggestion(port, channel_names(ports))));
+                               did_you_mean(port, channel_names(ports))));
 }
 
 // Resizes only when the shape differs, so repeated calls do not allocate.
@@ -121,7 +121,7 @@ int Block::parameter_index(const std::string& name) const {
   const auto names = parameter_names(parameters_);
   std::string known = names.empty() ? std::string("it has none") : fmt::format("known: {}", fmt::join(names, ", "));
   throw InputError(fmt::format("block '{}' ({}) has no parameter '{}'{}; {}", name_, type(), name,
-                               blocks_detail::suggestion(name, names), known));
+                               did_you_mean(name, names), known));
 }
 
 Eigen::VectorXd Block::parameter_values() const {

@@ -18,7 +18,7 @@
 #include "aerotune/blocks/saturation.hpp"
 #include "aerotune/blocks/sum.hpp"
 #include "aerotune/core/error.hpp"
-#include "blocks/suggestion.hpp"
+#include "aerotune/core/suggest.hpp"
 
 namespace aerotune {
 
@@ -133,7 +133,7 @@ const Entry& find_entry(const std::string& type, const std::string& context) {
   const auto names = block_type_names();
   throw InputError(with_location(
       context, fmt::format("unknown block type '{}'{}; known types: {}", type,
-                           blocks_detail::suggestion(type, names), fmt::join(names, ", "))));
+                           did_you_mean(type, names), fmt::join(names, ", "))));
 }
 
 }  // namespace
@@ -188,7 +188,7 @@ std::unique_ptr<Block> make_block(const BlockSpec& spec) {
            names.empty()
                ? fmt::format("has no parameters, got '{}'", o.name)
                : fmt::format("unknown parameter '{}'{}; known: {}", o.name,
-                             blocks_detail::suggestion(o.name, names), fmt::join(names, ", ")));
+                             did_you_mean(o.name, names), fmt::join(names, ", ")));
     }
     if (!seen.insert(o.name).second) fail(o.location, fmt::format("parameter '{}' given twice", o.name));
     Parameter& p = parameters[index];

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -25,6 +26,21 @@ void note_if_infinite(Json& notes, const char* field, double value, const char* 
 }
 
 double hz(double rad_s) { return rad_s / kTwoPi; }
+
+// An entry whose numbers mean nothing (an unstable loop): every number null,
+// every list empty, and the reason as its one note.
+void without_numbers(Json& entry, const std::string& why) {
+  for (auto& [key, value] : entry.items()) {
+    if (value.is_number()) value = nullptr;
+    if (value.is_array()) value = Json::array();
+  }
+  entry["notes"] = Json::array({why});
+}
+
+// Text for people: "-" where there is no number, "inf" where it is infinite.
+std::string cell(double value, int digits) {
+  return std::isnan(value) ? std::string("-") : short_number(value, digits);
+}
 
 }  // namespace
 
@@ -48,6 +64,7 @@ Json analysis_json(const TuningSpec& spec, const Architecture& arch,
                       {"stable", m.stable},
                       {"spectral_radius", m.spectral_radius},
                       {"min_decay_rate", number_or_null(m.min_decay_rate)},
+                      {"unstable_axes", m.unstable_axes},
                       {"poles_z", poles}});
   }
   j["models"] = models;
@@ -83,6 +100,7 @@ Json analysis_json(const TuningSpec& spec, const Architecture& arch,
                      {"gain_crossovers", gc},
                      {"phase_crossovers", pc},
                      {"notes", notes}});
+    if (!l.valid) without_numbers(loops.back(), l.note);
   }
   j["loops"] = loops;
   Json steps = Json::array();
@@ -98,6 +116,7 @@ Json analysis_json(const TuningSpec& spec, const Architecture& arch,
                      {"settling_time_s", number_or_null(s.metrics.settling_time_s)},
                      {"peak_actuator", number_or_null(s.metrics.peak_actuator)},
                      {"notes", notes}});
+    if (!s.valid) without_numbers(steps.back(), s.note);
   }
   j["steps"] = steps;
   return j;
@@ -108,32 +127,54 @@ std::string analysis_text(const TuningSpec& spec, const Architecture& arch,
   std::string out = fmt::format("Spec: {} ({} models, {} tunable parameters)\n", spec.path,
                                 arch.num_models(), arch.tunable_parameters().size());
   out += "\nClosed loop\n";
-  out += fmt::format("  {:<14} {:>8} {:>16} {:>16}\n", "model", "stable", "spectral radius", "min decay 1/s");
+  out += fmt::format("  {:<14} {:>8} {:>16} {:>16}  {}\n", "model", "stable", "spectral radius",
+                     "min decay 1/s", "unstable axes");
   for (const auto& m : a.models) {
-    out += fmt::format("  {:<14} {:>8} {:>16.9f} {:>16}\n", arch.model_name(m.model), m.stable ? "yes" : "NO",
-                       m.spectral_radius, short_number(m.min_decay_rate, 4));
+    out += fmt::format("  {:<14} {:>8} {:>16.9f} {:>16}  {}\n", arch.model_name(m.model),
+                       m.stable ? "yes" : "NO", m.spectral_radius, cell(m.min_decay_rate, 4),
+                       m.unstable_axes.empty() ? std::string(m.stable ? "" : "-")
+                                               : join(m.unstable_axes));
   }
+  std::vector<std::string> notes;  // the unstable entries' notes, once each
+  const auto note_once = [&notes](const std::string& note) {
+    if (std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
+  };
   out += "\nMargins at each analysis point (loop at a time, other loops closed)\n";
   out += fmt::format("  {:<8} {:<14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>9} {:>8} {:>9}\n", "point",
                      "model", "GM dB", "at Hz", "GMdown", "PM deg", "at Hz", "disk", "diskGM", "diskPM",
                      "|S| dB");
   for (const auto& l : a.loops) {
+    if (!l.valid) {
+      out += fmt::format("  {:<8} {:<14} {:>9}  (unstable: no margins)\n", l.point,
+                         arch.model_name(l.model), "-");
+      note_once(l.note);
+      continue;
+    }
     const ClassicalMargins& c = l.margins.classical;
     out += fmt::format("  {:<8} {:<14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>9} {:>8} {:>9}\n", l.point,
-                       arch.model_name(l.model), short_number(c.gain_margin_db, 4),
-                       short_number(hz(c.gain_margin_rad_s), 4), short_number(c.gain_margin_down_db, 4),
-                       short_number(c.phase_margin_deg, 4), short_number(hz(c.phase_margin_rad_s), 4),
-                       short_number(l.margins.disk.alpha, 3), short_number(l.margins.disk.gain_margin_db, 3),
-                       short_number(l.margins.disk.phase_margin_deg, 3),
-                       short_number(l.margins.peak_sensitivity_db, 4));
+                       arch.model_name(l.model), cell(c.gain_margin_db, 4),
+                       cell(hz(c.gain_margin_rad_s), 4), cell(c.gain_margin_down_db, 4),
+                       cell(c.phase_margin_deg, 4), cell(hz(c.phase_margin_rad_s), 4),
+                       cell(l.margins.disk.alpha, 3), cell(l.margins.disk.gain_margin_db, 3),
+                       cell(l.margins.disk.phase_margin_deg, 3),
+                       cell(l.margins.peak_sensitivity_db, 4));
   }
   out += "\nCommand steps (unit step)\n";
   out += fmt::format("  {:<8} {:<14} {:>8} {:>10} {:>11} {:>13}\n", "axis", "model", "t90 s", "overshoot%",
                      "settling s", "peak actuator");
   for (const auto& s : a.steps) {
+    if (!s.valid) {
+      out += fmt::format("  {:<8} {:<14} {:>8}  (diverges)\n", s.axis, arch.model_name(s.model), "-");
+      note_once(fmt::format("{} on {}: {}", s.axis, arch.model_name(s.model), s.note));
+      continue;
+    }
     out += fmt::format("  {:<8} {:<14} {:>8} {:>10} {:>11} {:>13}\n", s.axis, arch.model_name(s.model),
-                       short_number(s.metrics.t90_s, 4), short_number(s.metrics.overshoot_pct, 4),
-                       short_number(s.metrics.settling_time_s, 4), short_number(s.metrics.peak_actuator, 4));
+                       cell(s.metrics.t90_s, 4), cell(s.metrics.overshoot_pct, 4),
+                       cell(s.metrics.settling_time_s, 4), cell(s.metrics.peak_actuator, 4));
+  }
+  if (!notes.empty()) {
+    out += "\nNotes\n";
+    for (const auto& n : notes) out += "  " + n + "\n";
   }
   return out;
 }
@@ -156,6 +197,7 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_option("-o,--output", *out, "Write the report here (atomically) instead of stdout");
   cmd->add_flag("--json", *json, "Machine-readable output");
   cmd->callback([=] {
+    check_output_directory(*out, "report");
     const TuningSpec spec = load_tuning_spec(*spec_path);
     Architecture arch = build_architecture(spec);
     if (!gains_path->empty()) apply_gains(load_gains_file(*gains_path), *gains_path, arch);

@@ -17,6 +17,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/export/c_export.hpp"
 #include "aerotune/io/gains_file.hpp"
+#include "aerotune/io/text_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "cli/commands.hpp"
 #include "cli/output.hpp"
@@ -74,10 +75,7 @@ void run_export(const ExportArgs& a) {
   provenance.spec_hash = spec.hash;
   provenance.gains_path = a.gains;
   for (const SpecModel& m : spec.models) {
-    std::ifstream in(m.path, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    provenance.model_hashes.push_back(in ? content_hash(bytes.str()) : std::string());
+    provenance.model_hashes.push_back(content_hash(read_text_file(m.path, "model file")));
   }
 
   CExportOptions options;
@@ -99,15 +97,19 @@ void run_export(const ExportArgs& a) {
     throw InputError(fmt::format("--c-source '{}': exists and is not a directory", a.c_source_dir));
   }
   // Everything is generated; now write.
+  // The three files as one set: all written to temporaries, then renamed
+  // together (and each checks at compile time that the others are of its
+  // export).
   if (!to_stdout) make_directory(fs::path(a.c_header).parent_path());
-  write_file_atomically(a.c_header, out.gains_header);
+  std::vector<std::pair<std::string, std::string>> files = {{a.c_header, out.gains_header}};
   if (!a.c_source_dir.empty()) {
     make_directory(a.c_source_dir);
-    write_file_atomically((fs::path(a.c_source_dir) / out.controller_header_file).string(),
-                          out.controller_header);
-    write_file_atomically((fs::path(a.c_source_dir) / out.controller_source_file).string(),
-                          out.controller_source);
+    files.emplace_back((fs::path(a.c_source_dir) / out.controller_header_file).string(),
+                       out.controller_header);
+    files.emplace_back((fs::path(a.c_source_dir) / out.controller_source_file).string(),
+                       out.controller_source);
   }
+  write_files_atomically(files);
   for (const auto& w : out.warnings) fmt::print(stderr, "aerotune: warning: {}\n", w);
   if (!to_stdout) {
     fmt::print("wrote {} ({}, {} parameters)\n", a.c_header, c_type_name(options.precision),

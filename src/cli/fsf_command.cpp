@@ -56,6 +56,21 @@ Record read_tuy_csv(const std::string& path) {
   r.u = table.columns[1];
   r.y = table.columns[2];
   r.last_line = table.rows() > 0 ? table.lines.back() : table.header_line;
+  // The estimate sums products of samples over the record: a sample whose
+  // square would overflow cannot be a measurement.
+  constexpr double kLargest = 1e100;
+  const char* names[] = {"u", "y"};
+  const Eigen::VectorXd* columns[] = {&r.u, &r.y};
+  for (int c = 0; c < 2; ++c) {
+    for (Eigen::Index k = 0; k < columns[c]->size(); ++k) {
+      if (std::abs((*columns[c])(k)) > kLargest) {
+        throw InputError(fmt::format(
+            "{}:{}: column '{}': {} is beyond any measurement (|value| <= {:g}); rescale the "
+            "record",
+            path, table.lines[static_cast<std::size_t>(k)], names[c], (*columns[c])(k), kLargest));
+      }
+    }
+  }
   return r;
 }
 
@@ -188,6 +203,7 @@ std::string fsf_text(const FsfOptions& fo, const FsfEstimate& est, const Designe
 }
 
 void run_fsf(const FsfCliOptions& o) {
+  check_output_directory(o.output, "step response");
   if (!(o.dt > 0.0) || !std::isfinite(o.dt)) {
     throw InputError(fmt::format("--dt {}: must be finite and > 0 s", o.dt));
   }
@@ -245,6 +261,11 @@ void run_fsf(const FsfCliOptions& o) {
                                  o.file, format_exact(mean_dt), format_exact(o.dt)));
   }
   const FsfEstimate est = estimate_step_response(r.u, r.y, fo);
+  if (!est.step.allFinite() || !est.lower.allFinite() || !est.upper.allFinite()) {
+    throw NumericalError(fmt::format("{}: the estimate is not finite (the record's regressors are "
+                                     "singular for n = {}); nothing is written",
+                                     o.file, o.n));
+  }
   std::unique_ptr<DesignedStep> design;
   if (design_model) {
     const StateSpace& sys = design_model->system;

@@ -11,8 +11,9 @@ void add_goals_json(const GoalEvaluation& e, Json& j) {
   for (const GoalReport& g : e.goals) {
     Json notes = Json::array();
     if (!std::isfinite(g.value)) {
-      notes.push_back(fmt::format("value: {} (the closed loop could not meet it at any scale)",
-                                  std::isnan(g.value) ? "nan" : "+inf"));
+      notes.push_back(fmt::format("value: {} ({})", std::isnan(g.value) ? "nan" : "+inf",
+                                  g.where.empty() ? "the closed loop could not meet it at any scale"
+                                                  : g.where));
     }
     goals.push_back({{"name", g.name},
                      {"kind", g.kind},

@@ -2,7 +2,9 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 
 #include "aerotune/core/error.hpp"
@@ -35,6 +37,13 @@ int main(int argc, char** argv) {
     return aerotune::cli::exit_code(e.kind());
   } catch (const std::exception& e) {
     fmt::print(stderr, "aerotune: internal error: {}\n", e.what());
+    return aerotune::cli::kExitFailure;
+  }
+  // Output to a full disk or a closed pipe is lost without an error unless
+  // the last flush is checked.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    fmt::print(stderr, "aerotune: cannot write to standard output: {}\n",
+               errno != 0 ? std::strerror(errno) : "a write failed");
     return aerotune::cli::kExitFailure;
   }
   return aerotune::cli::kExitSuccess;

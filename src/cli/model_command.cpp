@@ -378,6 +378,7 @@ void register_model_commands(CLI::App& app) {
   fr_cmd->callback([fr] {
     // Flags first: a bad grid should not wait for a large model to load.
     const std::vector<double> hz = parse_frequency_grid(fr->hz, "--hz");
+    check_output_directory(fr->output, "frequency response");
     const Model m = load_model_file(fr->file);
     const StateSpace& sys = m.system;
     const int in = signal_index(m, "--from", fr->from, "input", sys.inputs(), "output", sys.outputs());

@@ -122,6 +122,7 @@ Json segment_json(const RelayOscillation& s) {
 }
 
 void run_relay(const RelayCliOptions& o, bool dt_given) {
+  check_output_directory(o.out_file, "relay record");
   RelayOptions ro;
   ro.amplitude = o.d;
   ro.hysteresis = o.eps;

@@ -259,6 +259,13 @@ Json metrics_json(const SimulateArgs& a, const Architecture& arch, int model, co
   j["points_per_sample"] = run.result.points_per_sample;
   j["duration_s"] = run.result.t.size() > 0 ? run.result.t(run.result.t.size() - 1) : 0.0;
   j["rows"] = run.result.t.size();
+  j["diverged"] = run.result.diverged;
+  j["diverged_at_s"] = number_or_null(run.result.diverged_at_s);
+  if (run.result.diverged) {
+    notes.push_back(fmt::format("{}; the run ends there, and every metric covers the record "
+                                "before it",
+                                run.result.divergence_note));
+  }
 
   const double inf = std::numeric_limits<double>::infinity();
   const auto step_value = [&](double v) { return s.found ? number_or_null(v) : Json(nullptr); };
@@ -340,6 +347,10 @@ std::string metrics_text(const Architecture& arch, int model, const ManoeuvreRun
   const std::string unit = unit_of(units, m.controlled);
   std::string out = fmt::format("{} on model {}: {} against {}\n", m.axis, arch.model_name(model),
                                 m.controlled, m.command);
+  if (run.result.diverged) {
+    out += fmt::format("  DIVERGED: {}; the metrics below cover the record before it\n",
+                       run.result.divergence_note);
+  }
   if (m.step.found) {
     out += fmt::format("  first step {} -> {} {} at {} s (window to {} s)\n",
                        short_number(m.step.from), short_number(m.step.to), unit,
@@ -372,6 +383,7 @@ void run_simulate(const SimulateArgs& a) {
   if (a.output == "-" && a.json) {
     throw InputError("-o - and --json would both write to stdout; give -o a file name");
   }
+  check_output_directory(a.output, "run");
   const TuningSpec spec = load_tuning_spec(a.spec);
   Architecture arch = build_architecture(spec);
   if (a.gains.empty()) {

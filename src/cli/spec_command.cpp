@@ -17,6 +17,7 @@ void register_spec_commands(CLI::App& app) {
   expand->add_option("SPEC", *path, "Tuning spec (YAML)")->required();
   expand->add_option("-o,--output", *out, "Write here (atomically) instead of stdout");
   expand->callback([=] {
+    check_output_directory(*out, "expanded spec");
     const TuningSpec s = load_tuning_spec(*path);
     std::string text = "# " + s.path + " with its architecture expanded\n";
     text += diagram_to_yaml(s.diagram);

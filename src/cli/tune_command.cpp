@@ -101,11 +101,12 @@ void run_tune(const TuneCommandOptions& c) {
   // The report is the analysis of the gains as written, by the same code
   // path `analyze --gains` takes: it reproduces these numbers exactly.
   const GoalEvaluation e = evaluate_spec_goals(spec, arch, goals);
-  write_file_atomically(gains_path, format_gains_file(tuned_gains_file(spec, arch, options, e)));
+  const std::string gains_text = format_gains_file(tuned_gains_file(spec, arch, options, e));
 
   const std::string verdict =
       fmt::format("Final: {}, {} evaluations, {:.2f} s", soft_hard_text(e.soft, e.hard, e.feasible),
                   s.evaluations, s.total_time_s);
+  std::string report;
   if (c.json) {
     const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
     Json j = analysis_json(spec, arch, a);
@@ -121,7 +122,7 @@ void run_tune(const TuneCommandOptions& c) {
     j["termination"] = to_string(s.termination);
     j["message"] = s.message;
     j["gains_file"] = gains_path;
-    write_file_atomically("-", j.dump(2) + "\n");
+    report = j.dump(2) + "\n";
   } else {
     std::string out = verdict + "\n";
     out += fmt::format("  best of {} starts: start {} ({}), seed {}, {} threads, backend {}\n",
@@ -134,8 +135,11 @@ void run_tune(const TuneCommandOptions& c) {
     out += "\nGoals at the tuned gains (value <= 1 meets a goal)\n";
     out += goals_table(e);
     out += fmt::format("\nGains written to {}\n", gains_path);
-    write_file_atomically("-", out);
+    report = std::move(out);
   }
+  // Everything is computed: now the gains file, then the report.
+  write_file_atomically(gains_path, gains_text);
+  write_to_stdout(report);
   if (!e.feasible) {
     // The gains are written (they are the closest the tuner came), but the
     // run failed its purpose: say so in the exit code.

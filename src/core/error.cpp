@@ -10,6 +10,8 @@ const char* to_string(ErrorKind kind) {
       return "numerical error";
     case ErrorKind::kInternal:
       return "internal error";
+    case ErrorKind::kOutput:
+      return "output error";
   }
   return "error";
 }

@@ -29,12 +29,16 @@ std::string lower(std::string s) {
 }  // namespace
 
 std::string nearest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  // A name that differs in case only is meant, however long.
+  const std::string blind_name = lower(name);
+  for (const auto& candidate : candidates) {
+    if (candidate != name && lower(candidate) == blind_name) return candidate;
+  }
   const int limit = std::max(2, static_cast<int>(name.size()) / 3);
   std::string best;
   // Rank by edit distance, then by the case-blind distance ("kd" means "kD"
   // more likely than "kP"), then by list order.
   int best_distance = limit + 1, best_blind = 0;
-  const std::string blind_name = lower(name);
   for (const auto& candidate : candidates) {
     const int d = edit_distance(name, candidate);
     if (d > limit) continue;

@@ -36,4 +36,36 @@ CExport export_c(const Architecture& architecture, const ExportProvenance& prove
   return out;
 }
 
+namespace export_detail {
+
+std::string export_stamp(const ExportModel& model, const ExportProvenance& p) {
+  std::string key = p.exported_utc + "\n" + p.spec_path + "\n" + p.spec_hash + "\n" + p.gains_path;
+  for (const auto& h : p.model_hashes) key += "\n" + h;
+  key += fmt::format("\n{}\n{}\n{}", model.options.prefix, c_type_name(model.options.precision),
+                     model.options.header_file);
+  for (int i = 0; i < model.arch.num_parameters(); ++i) {
+    key += fmt::format("\n{}={}", model.arch.parameter_ref(i).name, model.arch.parameter(i).value);
+  }
+  const std::string hash = content_hash(key);  // "fnv1a64:<16 hex digits>"
+  return "0x" + hash.substr(hash.find(':') + 1) + "ULL";
+}
+
+std::string stamp_check(const ExportModel& model, const ExportProvenance& provenance,
+                        const std::string& file) {
+  const std::string stamp = export_stamp(model, provenance);
+  std::string out;
+  const std::pair<std::string, std::string> checks[] = {
+      {model.macro_prefix + "EXPORT_STAMP", model.options.header_file},
+      {model.macro_prefix + "CONTROLLER_HEADER_STAMP", model.controller_header_file()}};
+  for (const auto& [macro, other] : checks) {
+    out += fmt::format(
+        "#if !defined({0}) || {0} != {1}\n#error \"{2} and {3} come from different exports: "
+        "export them again together\"\n#endif\n",
+        macro, stamp, other, file);
+  }
+  return out + "\n";
+}
+
+}  // namespace export_detail
+
 }  // namespace aerotune

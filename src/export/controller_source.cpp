@@ -89,6 +89,8 @@ std::string controller_header(const ExportModel& model, const ExportProvenance& 
   os << " */\n";
   const std::string guard = M + "CONTROLLER_H_";
   os << "#ifndef " << guard << "\n#define " << guard << "\n\n";
+  os << "/* This export's stamp (see " << model.controller_source_file() << "). */\n";
+  os << "#define " << M << "CONTROLLER_HEADER_STAMP " << export_stamp(model, p) << "\n\n";
   os << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
   os << "/* Every public name of this controller is " << n << "<id>; " << M
      << "NAME(id) spells it, so\n * code written against one export builds against another "
@@ -291,6 +293,7 @@ std::string controller_source(const ExportModel& model, const ExportProvenance& 
         " */\n";
   os << "#include \"" << model.controller_header_file() << "\"\n";
   os << "#include \"" << model.options.header_file << "\"\n\n";
+  os << stamp_check(model, p, model.controller_source_file());
   const char* precision = model.options.precision == CPrecision::kFloat ? "FLOAT" : "DOUBLE";
   os << "#if !defined(" << M << "GAINS_PRECISION_" << precision << ")\n";
   os << "#error \"" << model.options.header_file << " was not exported with this controller (prefix "

@@ -164,6 +164,8 @@ std::string gains_header(const ExportModel& model, const ExportProvenance& p,
                                                                  : "GAINS_PRECISION_DOUBLE"),
              "1", std::string("values below are ") + c_type_name(model.options.precision) +
                       " literals");
+    defs.add(M + "EXPORT_STAMP", export_stamp(model, p),
+             "identifies this export: its controller files check it");
     defs.add(M + "SAMPLE_TIME_S", "(" + model.literal(arch.sample_time(), "sample time") + ")",
              "controller sample time Ts [s]");
     defs.add(M + "SAMPLE_RATE_HZ", "(" + model.literal(1.0 / arch.sample_time(), "sample rate") + ")",

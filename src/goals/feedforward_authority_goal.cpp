@@ -83,11 +83,13 @@ class FeedforwardAuthorityGoal final : public Goal {
         const int row = context.time_outputs(handles[l])[0];
         const StepSimulation& sim = context.step(v.model, input);
         const auto y = sim.y.row(row).head(steps_ + 1);
-        if (!y.allFinite()) {
-          throw NumericalError(fmt::format(
-              "feedforward_authority: the step response of axis '{}' on model '{}' is not finite "
-              "(the closed loop diverges)",
-              names_[l], context.architecture().model_name(v.model)));
+        if (!y.allFinite()) {  // the closed loop diverges: every piece of this axis
+          GoalPiece* pieces = v.pieces.data() + l * per_loop();
+          goals_detail::set_not_finite(pieces[0], np);
+          for (int i = 1; i < per_loop(); ++i) goals_detail::set_inactive(pieces[i], np);
+          best = pieces[0].value;
+          best_where = names_[l] + ": the step response diverges";
+          continue;
         }
         // Local maxima of |y_k|: above the left neighbour, not below the right one.
         samples.clear();

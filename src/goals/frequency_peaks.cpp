@@ -128,11 +128,18 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
       vs.push_back(value_at(s, hi));
     }
     for (std::size_t i = 0; i < vs.size(); ++i) {
-      if (std::isnan(vs[i])) {
-        throw NumericalError(fmt::format(
-            "the response {} of model '{}' is not a number at {} Hz (a singular closed loop)",
-            context.frequency_channel_name(measure.channel),
-            context.architecture().model_name(model), ws[i] / (2.0 * M_PI)));
+      if (std::isnan(vs[i])) {  // a singular closed loop: the goal cannot be met here
+        for (int p = 0; p < k; ++p) {
+          if (p == 0) {
+            set_not_finite(pieces[p], np);
+          } else {
+            set_inactive(pieces[p], np);
+          }
+        }
+        ChannelPeaks singular;
+        singular.peak_rad_s = ws[i];
+        singular.peak_value = std::numeric_limits<double>::infinity();
+        return singular;
       }
     }
     // Local peaks, with the rule of find_peaks: above the left neighbour and

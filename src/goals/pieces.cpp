@@ -1,12 +1,19 @@
 #include "goals/pieces.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace aerotune::goals_detail {
 
 void set_inactive(GoalPiece& piece, int n) {
   piece.value = 0.0;
   piece.active = false;
+  piece.gradient.setZero(n);
+}
+
+void set_not_finite(GoalPiece& piece, int n) {
+  piece.value = std::numeric_limits<double>::infinity();
+  piece.active = true;
   piece.gradient.setZero(n);
 }
 

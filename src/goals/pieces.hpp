@@ -11,6 +11,11 @@ namespace aerotune::goals_detail {
 // Sets a piece inactive: value 0, zero gradient of size n.
 void set_inactive(GoalPiece& piece, int n);
 
+// Sets a piece whose response is not finite (the closed loop diverges):
+// +inf, active, zero gradient of size n. The goal cannot be met there; the
+// tuner rejects such a point, and a report shows the value as infinite.
+void set_not_finite(GoalPiece& piece, int n);
+
 // Fills value.value (max over active pieces, 0 when none), for reports.
 void finish_value(GoalValue& value);
 

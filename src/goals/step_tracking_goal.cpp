@@ -69,15 +69,15 @@ class StepTrackingGoal final : public Goal {
         const StepSimulation& sim = context.step(v.model, input);
         const auto y = sim.y.row(row_y).head(steps_ + 1);
         const auto r = sim.y.row(row_r).head(steps_ + 1);
-        if (!y.allFinite() || !r.allFinite()) {
-          throw NumericalError(fmt::format(
-              "step_tracking: the step response of axis '{}' on model '{}' is not finite (the "
-              "closed loop diverges)",
-              names_[l], context.architecture().model_name(v.model)));
-        }
+        GoalPiece& piece = v.pieces[l];
         const double e2 = (y - r).squaredNorm();
         const double d2 = (1.0 - r.array()).matrix().squaredNorm();
-        GoalPiece& piece = v.pieces[l];
+        if (!std::isfinite(e2) || !std::isfinite(d2)) {  // the closed loop diverges
+          goals_detail::set_not_finite(piece, np);
+          best = piece.value;
+          v.where = names_[l] + ": the step response diverges";
+          continue;
+        }
         piece.active = true;
         piece.gradient.setZero(np);
         if (!(d2 > 0.0)) {

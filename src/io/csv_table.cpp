@@ -11,6 +11,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/core/text.hpp"
+#include "aerotune/io/text_file.hpp"
 
 namespace aerotune {
 
@@ -133,11 +134,7 @@ CsvTable parse_csv_table(const std::string& text, const std::string& source,
 
 CsvTable read_csv_table(const std::string& path, const std::vector<std::string>& names,
                         const std::string& increasing) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_csv_table(text.str(), path, names, increasing);
+  return parse_csv_table(read_text_file(path, "CSV file"), path, names, increasing);
 }
 
 std::vector<std::pair<double, double>> read_command_table(const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "aerotune/io/text_file.hpp"
 #include "aerotune/io/yaml_node.hpp"
 
 namespace aerotune {
@@ -117,8 +119,8 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
   if (auto c = root.optional("command_filters")) {
     for (const auto& [axis, node] : c->entries()) {
       node.check_keys({"wn_hz", "zeta"});
-      g.command_filters.push_back(
-          {axis, node.required("wn_hz").as_finite_double(), node.required("zeta").as_finite_double()});
+      g.command_filters.push_back({axis, node.required("wn_hz").as_finite_double(),
+                                   node.required("zeta").as_finite_double(), node.where()});
     }
   }
   const io::YamlNode params = root.required("parameters");
@@ -142,11 +144,7 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
 }
 
 GainsFile load_gains_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read gains file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_gains_file(text.str(), path);
+  return parse_gains_file(read_text_file(path, "gains file"), path);
 }
 
 void apply_gains(const GainsFile& gains, const std::string& source, Architecture& arch) {
@@ -171,6 +169,17 @@ void apply_gains(const GainsFile& gains, const std::string& source, Architecture
       throw InputError(fmt::format("{}: parameters.{}: {}", source, name, e.what()));
     }
     seen[index] = true;
+  }
+  // The command filters name axes of the spec, like everything else.
+  std::vector<std::string> axes;
+  for (const AxisSpec& axis : arch.diagram().axes) axes.push_back(axis.name);
+  for (const CommandFilterRecord& cf : gains.command_filters) {
+    if (std::find(axes.begin(), axes.end(), cf.axis) == axes.end()) {
+      throw InputError(fmt::format("{}: the spec has no axis '{}'{}",
+                                   cf.location.empty() ? source + ": command_filters." + cf.axis
+                                                       : cf.location,
+                                   cf.axis, did_you_mean(cf.axis, axes)));
+    }
   }
   std::vector<std::string> missing;
   for (int i : arch.tunable_parameters()) {

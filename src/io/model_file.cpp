@@ -166,7 +166,7 @@ Model read_model(const YamlNode& root) {
 }  // namespace
 
 Model load_model_file(const std::string& path) {
-  Model model = read_model(YamlNode::load_file(path));
+  Model model = read_model(YamlNode::load_file(path, "model file"));
   model.path = path;
   return model;
 }

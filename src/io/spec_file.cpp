@@ -12,6 +12,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/io/gains_file.hpp"
+#include "aerotune/io/text_file.hpp"
 
 namespace aerotune {
 
@@ -19,14 +20,6 @@ using io::YamlNode;
 using io::rethrow_located;
 
 namespace {
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read spec file", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string resolve(const std::string& source, const std::string& relative) {
   namespace fs = std::filesystem;
@@ -283,6 +276,12 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
     s.template_table = parse_template(arch);
     s.diagram = rethrow_located(arch, [&] { return expand_cascaded_inner_loop(*s.template_table); });
   } else {
+    // A misspelt `template:` is named as such, not as a stray explicit key.
+    for (const auto& [key, value] : arch.entries()) {
+      if (nearest_name(key, {"template"}) == "template") {
+        value.fail(fmt::format("unknown key '{}' (did you mean 'template'?)", key));
+      }
+    }
     s.diagram = parse_explicit(arch);
   }
 
@@ -305,6 +304,6 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
   return s;
 }
 
-SpecFile load_spec_file(const std::string& path) { return parse_spec_file(read_file(path), path); }
+SpecFile load_spec_file(const std::string& path) { return parse_spec_file(read_text_file(path, "spec file"), path); }
 
 }  // namespace aerotune

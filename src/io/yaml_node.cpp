@@ -14,12 +14,47 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/core/text.hpp"
+#include "aerotune/io/text_file.hpp"
+#include "yaml-cpp/eventhandler.h"
+#include "yaml-cpp/parser.h"
 
 namespace aerotune::io {
 
 namespace {
 
 int mark_line(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.line + 1; }
+
+// Notes where each document starts and nothing else: the parser's events
+// for counting documents.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// The first two documents' starts. yaml-cpp's LoadAll never returns on
+// some malformed flow input (a closing bracket too many followed by more
+// text yields documents without end), so documents are counted by a pass
+// that stops at the second.
+std::vector<YAML::Mark> first_document_starts(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts events;
+  for (int k = 0; k < 2 && parser.HandleNextDocument(events); ++k) {
+  }
+  return events.starts;
+}
 int mark_column(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.column + 1; }
 
 bool ends_with(const std::string& text, const std::string& suffix) {
@@ -91,13 +126,19 @@ bool parse_special(const std::string& s, double& value) {
   return false;
 }
 
+// A scalar written as a string: quoted, or tagged !!str. Neither is read as
+// a number or a boolean.
+bool is_string_scalar(const YAML::Node& node) {
+  return node.IsScalar() && (node.Tag() == "!" || node.Tag() == "tag:yaml.org,2002:str");
+}
+
 // Why `text` is not a number, or "" when it parsed into `value`.
 std::string parse_number(const YAML::Node& node, const std::string& what, double& value) {
   if (!node.IsScalar()) {
     return "";  // callers check the node kind first
   }
   const std::string& text = node.Scalar();
-  if (node.Tag() == "!") {
+  if (is_string_scalar(node)) {
     return fmt::format("expected {}, got the string \"{}\" (numbers are written without quotes)",
                        what, text);
   }
@@ -141,9 +182,11 @@ YamlNode& YamlNode::operator=(YamlNode&& other) { return *this = static_cast<con
 
 YamlNode YamlNode::load_string(const std::string& text, const std::string& source) {
   auto shared_source = std::make_shared<const std::string>(source);
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
+  std::vector<YAML::Mark> starts;
   try {
-    documents = YAML::LoadAll(text);
+    starts = first_document_starts(text);
+    document = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     const int line = mark_line(e.mark);
     const int column = mark_column(e.mark);
@@ -154,25 +197,18 @@ YamlNode YamlNode::load_string(const std::string& text, const std::string& sourc
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}: malformed {}: {}", source, format_name(source), e.msg));
   }
-  if (documents.size() > 1) {
-    YamlNode second(documents[1], shared_source, "");
-    second.fail(fmt::format("{} documents in one file; expected one", documents.size()));
+  if (starts.size() > 1) {
+    const int line = mark_line(starts[1]);
+    throw InputError(fmt::format("{}{}: more than one document in one file; expected one", source,
+                                 line > 0 ? fmt::format(":{}", line) : std::string()));
   }
-  YamlNode root(documents.empty() ? YAML::Node() : documents[0], shared_source, "");
+  YamlNode root(document, shared_source, "");
   if (root.line_ == 0) root.line_ = 1;  // an empty document is "at" the top of the file
   return root;
 }
 
-YamlNode YamlNode::load_file(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: cannot read (is a directory)", path));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read ({})", path, std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("{}: cannot read (I/O error)", path));
-  return load_string(text.str(), path);
+YamlNode YamlNode::load_file(const std::string& path, const std::string& what) {
+  return load_string(read_text_file(path, what), path);
 }
 
 YamlNode YamlNode::child(YAML::Node node, const std::string& path_suffix) const {
@@ -219,7 +255,7 @@ bool YamlNode::is_map() const { return node_.IsMap(); }
 bool YamlNode::is_sequence() const { return node_.IsSequence(); }
 bool YamlNode::is_scalar() const { return node_.IsScalar(); }
 bool YamlNode::is_null() const { return !node_.IsDefined() || node_.IsNull(); }
-bool YamlNode::is_quoted() const { return node_.IsScalar() && node_.Tag() == "!"; }
+bool YamlNode::is_quoted() const { return is_string_scalar(node_); }
 
 std::size_t YamlNode::size() const {
   return (node_.IsMap() || node_.IsSequence()) ? node_.size() : 0;
@@ -267,7 +303,21 @@ bool YamlNode::has(const std::string& key) const {
 
 YamlNode YamlNode::required(const std::string& key) const {
   auto value = find(key);
-  if (!value) fail(fmt::format("missing key '{}'", key));
+  if (!value) {
+    // A present key that is a typo of the missing one is named, at its line.
+    if (is_map()) {
+      for (auto it = node_.begin(); it != node_.end(); ++it) {
+        if (!it->first.IsScalar()) continue;
+        const std::string& present = it->first.Scalar();
+        if (nearest_name(present, {key}) == key) {
+          located_at(it->first).fail(
+              fmt::format("unknown key '{}' (did you mean '{}'?); '{}' is required", present, key,
+                          key));
+        }
+      }
+    }
+    fail(fmt::format("missing key '{}'", key));
+  }
   return *value;
 }
 
@@ -292,6 +342,7 @@ void YamlNode::check_keys(const std::vector<std::string>& allowed) const {
     const YamlNode at_key = located_at(it->first);
     if (!it->first.IsScalar()) at_key.fail("keys must be plain strings, got " + child(it->first, "").describe());
     const std::string& key = it->first.Scalar();
+    if (!is_valid_utf8(key)) at_key.fail("a key that is not valid UTF-8 text");
     for (const auto& [previous, line] : seen) {
       if (previous == key) at_key.fail(fmt::format("duplicate key '{}' (first at line {})", key, line));
     }
@@ -312,6 +363,7 @@ std::vector<std::pair<std::string, YamlNode>> YamlNode::entries() const {
     const YamlNode at_key = located_at(it->first);
     if (!it->first.IsScalar()) at_key.fail("keys must be plain strings, got " + child(it->first, "").describe());
     const std::string& key = it->first.Scalar();
+    if (!is_valid_utf8(key)) at_key.fail("a key that is not valid UTF-8 text");
     for (const auto& [previous, value] : out) {
       if (previous == key) {
         at_key.fail(fmt::format("duplicate key '{}' (first at line {})", key, value.line()));
@@ -394,6 +446,7 @@ bool YamlNode::as_bool() const {
 
 std::string YamlNode::as_string() const {
   if (!node_.IsScalar()) fail("expected a string, got " + describe());
+  if (!is_valid_utf8(node_.Scalar())) fail("the text is not valid UTF-8");
   return node_.Scalar();
 }
 

@@ -75,24 +75,30 @@ bool is_singular(const Eigen::MatrixXd& m, double scale) {
 
 }  // namespace
 
+namespace {
+
+// An eigenvalue of sys's A with its natural frequency and damping.
+Pole pole_of(const Complex& value, const StateSpace& sys) {
+  Pole pole;
+  pole.value = value;
+  if (sys.is_discrete() && pole.value == 0.0) {
+    pole.wn_rad_s = kInf;  // log(0) = -inf: infinitely fast, perfectly damped
+    pole.zeta = 1.0;
+  } else {
+    const Complex s = sys.is_discrete() ? std::log(pole.value) / sys.sample_time() : pole.value;
+    pole.wn_rad_s = std::abs(s);
+    pole.zeta = pole.wn_rad_s == 0.0 ? 0.0 : -s.real() / pole.wn_rad_s;
+  }
+  return pole;
+}
+
+}  // namespace
+
 std::vector<Pole> poles(const StateSpace& sys) {
   const Eigen::VectorXcd lambda = eigenvalues(sys.a());
-  const double ts = sys.sample_time();
   std::vector<Pole> result;
   result.reserve(lambda.size());
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
-    Pole pole;
-    pole.value = lambda(i);
-    if (sys.is_discrete() && pole.value == 0.0) {
-      pole.wn_rad_s = kInf;  // log(0) = -inf: infinitely fast, perfectly damped
-      pole.zeta = 1.0;
-    } else {
-      const Complex s = sys.is_discrete() ? std::log(pole.value) / ts : pole.value;
-      pole.wn_rad_s = std::abs(s);
-      pole.zeta = pole.wn_rad_s == 0.0 ? 0.0 : -s.real() / pole.wn_rad_s;
-    }
-    result.push_back(pole);
-  }
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) result.push_back(pole_of(lambda(i), sys));
   // Real part last, so that the order is total and the same on every run.
   std::stable_sort(result.begin(), result.end(), [](const Pole& x, const Pole& y) {
     if (x.wn_rad_s != y.wn_rad_s) return x.wn_rad_s < y.wn_rad_s;
@@ -100,6 +106,42 @@ std::vector<Pole> poles(const StateSpace& sys) {
     return x.value.real() < y.value.real();
   });
   return result;
+}
+
+std::vector<Pole> unstable_poles_of_channel(const StateSpace& sys, int input,
+                                            const std::vector<int>& outputs) {
+  const auto unstable = [&sys](const Pole& p) {
+    return sys.is_discrete() ? std::abs(p.value) >= 1.0 : p.value.real() >= 0.0;
+  };
+  std::vector<Pole> out;
+  const std::vector<Pole> all = poles(sys);
+  if (std::none_of(all.begin(), all.end(), unstable)) return out;
+  const Eigen::EigenSolver<Eigen::MatrixXd> solver(sys.a(), /*computeEigenvectors=*/true);
+  if (solver.info() != Eigen::Success) {
+    throw NumericalError("unstable poles: the eigenvector computation did not converge");
+  }
+  const Eigen::MatrixXcd v = solver.eigenvectors();
+  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(v);
+  const bool conditioned = std::isfinite(lu.rcond()) && lu.rcond() > 1e-12;
+  const Eigen::MatrixXcd w_h = conditioned ? lu.inverse() : Eigen::MatrixXcd();  // rows: w_i^H
+  const Eigen::VectorXcd b = sys.b().col(input).cast<Complex>();
+  const Eigen::VectorXcd lambda = solver.eigenvalues();
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    Pole p;
+    p.value = lambda(i);
+    if (!unstable(p)) continue;
+    bool seen = !conditioned;
+    for (int o : outputs) {
+      if (seen) break;
+      const Eigen::RowVectorXcd c = sys.c().row(o).cast<Complex>();
+      const double excited = std::abs((w_h.row(i) * b)(0));
+      const double shown = std::abs((c * v.col(i))(0));
+      const double scale = w_h.row(i).norm() * b.norm() * c.norm() * v.col(i).norm();
+      seen = scale > 0.0 && excited * shown > 1e-9 * scale;
+    }
+    if (seen) out.push_back(pole_of(p.value, sys));
+  }
+  return out;
 }
 
 double spectral_abscissa(const StateSpace& sys) {

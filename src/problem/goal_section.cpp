@@ -3,7 +3,9 @@
 // Schema and examples: docs/spec-format.md.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "aerotune/core/error.hpp"
@@ -207,6 +209,7 @@ GoalCommon& common_of(GoalConfig& config) {
 void parse_goal_section(const YamlNode& root, TuningSpec& spec) {
   spec.goals.clear();
   std::set<std::string> names;
+  std::map<std::string, int> next_number;  // per kind: the next number to try (0: none yet)
   bool has_stability = false;
   if (auto goals = root.optional("goals")) {
     goals->expect_sequence();
@@ -224,10 +227,19 @@ void parse_goal_section(const YamlNode& root, TuningSpec& spec) {
       GoalConfig config = parse_goal(g, spec);
       GoalCommon& common = common_of(config);
       if (common.name.empty()) {
-        // The kind, numbered from the second one of a kind on.
+        // The kind, numbered from the second one of a kind on; each kind's
+        // next number is kept, so naming n goals takes O(n log n).
         const std::string kind = goal_kind(config);
+        int& next = next_number[kind];
         std::string name = kind;
-        for (int k = 2; names.count(name) > 0; ++k) name = fmt::format("{}-{}", kind, k);
+        if (next > 0 || names.count(name) > 0) {
+          next = std::max(next, 2);
+          do {
+            name = fmt::format("{}-{}", kind, next++);
+          } while (names.count(name) > 0);
+        } else {
+          next = 2;
+        }
         names.insert(name);
         common.name = name;
       }

@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 
 #include "aerotune/blocks/factory.hpp"
+#include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "problem/sections.hpp"
 
@@ -53,12 +55,48 @@ Architecture build_architecture(const SpecFile& s) {
   for (const SpecModel& m : s.models) {
     StateSpace sys = m.model.system;
     if (!sys.is_discrete()) {
+      // A pole that grows by more than double's range over one sample
+      // (e^709) has no discrete model: the matrix exponential is not a
+      // number, however its scaling and squaring rounds it.
+      // An entry whose effect over one sample is beyond 1e10 leaves the
+      // discrete model's rounding error (eps |A| Ts) above 1e-6 of its
+      // entries: its poles are then numbers of no meaning.
+      Eigen::Index row = 0, col = 0;
+      const double largest_a =
+          sys.num_states() > 0 ? sys.a().cwiseAbs().maxCoeff(&row, &col) : 0.0;
+      if (!(largest_a * ts <= 1e10)) {
+        throw InputError(fmt::format(
+            "{}: model '{}': A[{}][{}] = {:.3g} 1/s is beyond what a sample time of {} s "
+            "represents (|A_ij| Ts <= 1e10); check the model's units and entries",
+            m.path, m.name, row, col, sys.a()(row, col), ts));
+      }
+      const double fastest = sys.num_states() > 0 ? spectral_abscissa(sys) : 0.0;
+      if (!(fastest * ts < 700.0)) {
+        throw InputError(fmt::format(
+            "{}: model '{}' has a pole with Re s = {:.3g} 1/s: over one sample of {} s it grows by "
+            "e^{:.3g}, beyond what any number represents (non-finite discrete model); check the "
+            "model's units and entries",
+            m.path, m.name, fastest, ts, fastest * ts));
+      }
       DiscretizationOptions opt;
       opt.method = s.plant.discretization;
       sys = discretize(sys, ts, opt);
     }
     if (s.plant.computation_delay_samples > 0) {
       sys = add_input_delay(sys, s.plant.computation_delay_samples);
+    }
+    // A model whose entries are beyond what the sample rate can represent
+    // (the matrix exponential overflows) is bad input, not a design.
+    if (!sys.a().allFinite() || !sys.b().allFinite() || !sys.c().allFinite() ||
+        !sys.d().allFinite()) {
+      const StateSpace& given = m.model.system;
+      const double largest = std::max({given.a().size() ? given.a().cwiseAbs().maxCoeff() : 0.0,
+                                       given.b().size() ? given.b().cwiseAbs().maxCoeff() : 0.0,
+                                       given.c().size() ? given.c().cwiseAbs().maxCoeff() : 0.0});
+      throw InputError(fmt::format(
+          "{}: model '{}' sampled at {} s has non-finite matrices (its largest entry is {:.3g}): "
+          "the model's dynamics are beyond what the controller's rate can represent",
+          m.path, m.name, ts, largest));
     }
     BlockSpec spec;
     spec.type = "plant";

@@ -28,6 +28,7 @@ void HybridSimulationOptions::validate() const {
   };
   positive(rtol, "rtol");
   positive(atol, "atol");
+  positive(divergence_limit, "divergence_limit");
   if (points_per_sample < 1) {
     throw InputError(
         fmt::format("simulation option points_per_sample must be >= 1, got {}", points_per_sample));
@@ -134,14 +135,15 @@ class Cvode {
     check(CVodeReInit(mem_, t0, y_), "CVodeReInit");
     check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
   }
-  // Advance the state to t_out.
-  void advance(double t_out) {
+  // Advance the state to t_out; "" on success, else CVODE's reason.
+  std::string advance(double t_out) {
     realtype t_reached = 0.0;
     const int flag = CVode(mem_, t_out, y_, &t_reached, CV_NORMAL);
     if (flag < 0) {
-      throw NumericalError(fmt::format("CVODE failed at t = {} s (target {} s): {}", t_reached,
-                                       t_out, CVodeGetReturnFlagName(flag)));
+      return fmt::format("CVODE failed at t = {} s (target {} s): {}", t_reached, t_out,
+                         CVodeGetReturnFlagName(flag));
     }
+    return {};
   }
   long steps() const {
     long n = 0;
@@ -253,7 +255,37 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
       applied = Eigen::VectorXd::Zero(in_ch.size());
   Eigen::VectorXd u_full = Eigen::VectorXd::Zero(plant.num_inputs());
   Eigen::VectorXd integ(r.integrator_names.size());
-  for (Eigen::Index k = 0; k < samples; ++k) {
+  // The plant advanced to t; false when the closed loop has diverged there
+  // (the run then ends), a NumericalError for a CVODE failure of a
+  // moderate state.
+  const auto advance_to = [&](double t) {
+    std::string failure;
+    if (continuous) {
+      failure = cvode->advance(t);
+    } else if (plant.num_states() > 0) {
+      x_discrete = plant.a() * x_discrete + ode.bu;
+    }
+    const Eigen::VectorXd x = state();
+    const double size = x.size() == 0 ? 0.0 : x.cwiseAbs().maxCoeff();
+    const bool finite = x.allFinite();
+    if (failure.empty() && finite && size <= options.divergence_limit) return true;
+    if (!failure.empty() && finite && size <= options.divergence_limit * 1e-6) {
+      throw NumericalError(failure);
+    }
+    r.diverged = true;
+    r.diverged_at_s = t;
+    r.divergence_note =
+        !failure.empty() ? fmt::format("the closed loop diverges: {} with a state of {:.3g}",
+                                       failure, size)
+        : finite ? fmt::format("the closed loop diverges: a plant state reached {:.3g} at t = {} s "
+                               "(limit {:.3g})",
+                               size, t, options.divergence_limit)
+                 : fmt::format("the closed loop diverges: a plant state is not finite at t = {} s",
+                               t);
+    return false;
+  };
+  Eigen::Index filled = 0;  // rows written
+  for (Eigen::Index k = 0; k < samples && !r.diverged; ++k) {
     const double tk = static_cast<double>(k) * ts;
     if (exogenous.rows() > 0) exo = exogenous.row(std::min(k, exogenous.rows() - 1)).transpose();
     const Eigen::VectorXd x = state();
@@ -268,6 +300,27 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
       col += xb.size();
     }
     ctrl.step(exo, meas, act);
+    // An integrator winding up without bound (a saturated loop that has
+    // lost its axis) diverges as surely as the plant.
+    double ctrl_size = act.size() == 0 ? 0.0 : act.cwiseAbs().maxCoeff();
+    bool ctrl_finite = act.allFinite();
+    for (const auto& block : ctrl.blocks()) {
+      if (block.x.size() == 0) continue;
+      ctrl_finite = ctrl_finite && block.x.allFinite();
+      ctrl_size = std::max(ctrl_size, block.x.cwiseAbs().maxCoeff());
+    }
+    if (!ctrl_finite || !(ctrl_size <= options.divergence_limit)) {
+      r.diverged = true;
+      r.diverged_at_s = tk;
+      r.divergence_note =
+          ctrl_finite ? fmt::format("the closed loop diverges: a controller state or command "
+                                    "reached {:.3g} at t = {} s (limit {:.3g})",
+                                    ctrl_size, tk, options.divergence_limit)
+                      : fmt::format("the closed loop diverges: a controller state or command is "
+                                    "not finite at t = {} s",
+                                    tk);
+      break;
+    }
     for (Eigen::Index i = 0; i < act.size(); ++i) {
       double u = act(i);
       if (!options.actuator_rate_limit.empty()) {
@@ -284,8 +337,9 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
     if (continuous && k + 1 < samples) cvode->restart(tk, tk + ts);
     for (int j = 0; j < n_rows; ++j) {
       const Eigen::Index row = row0 + j;
-      r.t(row) = tk + ts * j / per;
-      if (j > 0 && continuous) cvode->advance(r.t(row));
+      const double t = tk + ts * j / per;
+      if (j > 0 && continuous && !advance_to(t)) break;
+      r.t(row) = t;
       r.outputs.row(row) = (plant.c() * state() + plant.d() * u_full).transpose();
       r.exogenous.row(row) = exo.transpose();
       for (std::size_t s = 0; s < sat_inputs.size(); ++s)
@@ -294,15 +348,23 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
       r.integrators.row(row) = integ.transpose();
       for (std::size_t s = 0; s < recorded.size(); ++s)
         r.signals(row, s) = ctrl.signals()(recorded[s]);
+      filled = row + 1;
     }
-    if (k + 1 < samples) {
-      if (continuous) {
-        cvode->advance(tk + ts);
-        r.cvode_steps += cvode->steps();  // CVodeReInit resets the count
-      } else if (plant.num_states() > 0) {
-        x_discrete = plant.a() * x_discrete + ode.bu;
-      }
+    if (k + 1 < samples && !r.diverged) {
+      const bool ok = advance_to(tk + ts);
+      if (continuous) r.cvode_steps += cvode->steps();  // CVodeReInit resets the count
+      if (!ok) break;
     }
+  }
+  if (r.diverged) {  // the rows before the divergence, whole samples only
+    const Eigen::Index keep = filled == 0 ? 0 : (filled - 1) / per * per + 1;
+    r.t.conservativeResize(keep);
+    r.exogenous.conservativeResize(keep, Eigen::NoChange);
+    r.outputs.conservativeResize(keep, Eigen::NoChange);
+    r.commands.conservativeResize(keep, Eigen::NoChange);
+    r.actuators.conservativeResize(keep, Eigen::NoChange);
+    r.integrators.conservativeResize(keep, Eigen::NoChange);
+    r.signals.conservativeResize(keep, Eigen::NoChange);
   }
   return r;
 }

@@ -208,8 +208,8 @@ EpigraphProblem::Status EpigraphProblem::evaluate_now(const double* z, bool grad
   // the stop message.
   const auto check = [&](bool ok, const GoalRows& rows, const GoalValue& value, const char* what) {
     if (!ok && finite) {
-      non_finite_ = fmt::format("goal '{}' has a non-finite {} on model {}", rows.goal->name(),
-                                what, value.model);
+      non_finite_ = fmt::format("goal '{}' has a non-finite {} on model {}{}", rows.goal->name(),
+                                what, value.model, value.where.empty() ? "" : " (" + value.where + ")");
     }
     finite = finite && ok;
   };

@@ -158,38 +158,54 @@ void run_start(Run& run, int k) {
   limits.start_time = t0;
   limits.stop = &run.stop;
 
-  // Phase 1 (stabilise_first): at a start that fails a stabilising goal,
-  // minimise the stabilising goals alone until they are met, and start the
-  // whole problem from there.
+  EpigraphProblem problem(run.layout, run.scaling, *evaluator, limits);
+  std::vector<double> z(n + 1);
+
+  // Phase 1 (stabilise_first): at a start that fails a stabilising goal, or
+  // where some goal is not finite (an unstable loop's responses overflow,
+  // whichever goal sees them first), minimise the stabilising goals alone
+  // until they are met and the whole problem is finite, and start the whole
+  // problem from there. A start that cannot be stabilised ends, with the
+  // reason.
   int phase1_evaluations = 0, phase1_gradient_evaluations = 0, phase1_iterations = 0;
   std::string phase1_note;
   if (run.stabilising_layout != nullptr) {
     SubsetEvaluator subset(*evaluator, run.stabilising_goals);
-    RunLimits phase1_limits = limits;
-    phase1_limits.soft_tolerance = 0.0;
-    phase1_limits.stop_when_feasible = true;
-    EpigraphProblem phase1(*run.stabilising_layout, run.scaling, subset, phase1_limits);
     std::vector<double> z1(n + 1);
     for (int i = 0; i < n; ++i) z1[i] = y[i];
-    if (phase1.evaluate(z1.data(), false) == EpigraphProblem::Status::kOk &&
-        !phase1.best_score().feasible) {
-      z1[n] = phase1.epigraph_start();
-      phase1_iterations = solve(phase1, options, z1).iterations;
-      if (phase1.has_best() && phase1.best_score().feasible) {
-        to_scaled_in_bounds(run.scaling, phase1.best_values(), y.data());
-        phase1_note = fmt::format("stabilised first in {} evaluations", phase1.evaluations());
-      } else {
-        phase1_note = fmt::format("stabilising first failed after {} evaluations",
-                                  phase1.evaluations());
+    // At most two rounds: until the stabilising goals are met, then, where
+    // the whole problem still overflows, as far as they can be pushed.
+    for (int round = 0; round < 2; ++round) {
+      RunLimits phase1_limits = limits;
+      phase1_limits.soft_tolerance = 0.0;
+      phase1_limits.stop_when_feasible = round == 0;
+      if (round > 0) phase1_limits.max_evaluations = std::min(limits.max_evaluations, 100);
+      EpigraphProblem phase1(*run.stabilising_layout, run.scaling, subset, phase1_limits);
+      const bool evaluated = phase1.evaluate(z1.data(), false) == EpigraphProblem::Status::kOk;
+      bool needed = evaluated && !phase1.best_score().feasible;
+      if (evaluated && !needed) {
+        for (int i = 0; i < n; ++i) z[i] = z1[i];
+        needed = problem.evaluate(z.data(), false) == EpigraphProblem::Status::kNonFinite;
       }
+      if (needed) {
+        z1[n] = phase1.epigraph_start();
+        phase1_iterations += solve(phase1, options, z1).iterations;
+        if (phase1.has_best() && phase1.best_score().feasible) {
+          to_scaled_in_bounds(run.scaling, phase1.best_values(), y.data());
+          for (int i = 0; i < n; ++i) z1[i] = y[i];
+          phase1_note = fmt::format("stabilised first in {} evaluations",
+                                    phase1_evaluations + phase1.evaluations());
+        } else {
+          phase1_note = fmt::format("stabilising first failed after {} evaluations",
+                                    phase1_evaluations + phase1.evaluations());
+        }
+      }
+      phase1_evaluations += phase1.evaluations();
+      phase1_gradient_evaluations += phase1.gradient_evaluations();
+      if (!needed || !phase1.has_best() || !phase1.best_score().feasible) break;
     }
-    phase1_evaluations = phase1.evaluations();
-    phase1_gradient_evaluations = phase1.gradient_evaluations();
   }
 
-  EpigraphProblem problem(run.layout, run.scaling, *evaluator, limits);
-
-  std::vector<double> z(n + 1);
   for (int i = 0; i < n; ++i) z[i] = y[i];
   BackendOutcome outcome;
   const auto status = problem.evaluate(z.data(), false);
@@ -201,7 +217,8 @@ void run_start(Run& run, int k) {
     }
   } else if (status == EpigraphProblem::Status::kNonFinite) {
     outcome.termination = TuneTermination::kNumericalFailure;
-    outcome.message = "at the start point, " + problem.non_finite_message();
+    outcome.message = "at the start point, " + problem.non_finite_message() +
+                      (phase1_note.empty() ? "" : "; the start could not be stabilised");
   } else {
     z[n] = problem.epigraph_start();
     outcome = solve(problem, options, z);

@@ -326,7 +326,7 @@ TEST(ModelErrors, MissingFile) {
   const auto r = run_cli({"model", "info", "models/does-not-exist.yaml"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "aerotune: models/does-not-exist.yaml: cannot read (No such file or directory)\n");
+  EXPECT_EQ(r.err, "aerotune: models/does-not-exist.yaml: cannot read the model file: No such file or directory\n");
 }
 
 TEST(ModelErrors, TypoedKeyNamesLineAndSuggestion) {

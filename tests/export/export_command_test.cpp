@@ -114,6 +114,47 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   EXPECT_TRUE(testing::read_text(again) == testing::read_text(header));
 }
 
+// The three files carry one export's stamp: a controller built against the
+// headers of another export (a set left half replaced) does not compile,
+// and builds with its own.
+TEST_F(ExportCommand, FilesOfDifferentExportsDoNotBuildTogether) {
+  const std::string other_gains = dir_->file("other.gains.yaml");
+  testing::write_text(other_gains, gains_with("roll.kP", "  roll.kP: 0.36"));
+  for (const auto& [gains, sub] : {std::pair{gains_path_, "one"}, std::pair{other_gains, "two"}}) {
+    const auto r = testing::run_cli({"export", gains, "--spec", kSpec, "--prefix", "r50", "--c-header",
+                                     dir_->file(std::string(sub) + "/r50_gains.h"), "--c-source",
+                                     dir_->file(std::string(sub))});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto compile = [&](const std::string& controller_dir, const std::string& header_dir,
+                           const std::string& log) {
+    return testing::run_shell("gcc -std=c99 -c -I" + header_dir + " " + controller_dir +
+                              "/r50_controller.c -o " + log + ".o 2>" + log);
+  };
+  const std::string one = dir_->file("one"), two = dir_->file("two");
+  EXPECT_EQ(compile(one, one, dir_->file("same.log")), 0) << testing::read_text(dir_->file("same.log"));
+  // The controller of "one" beside the gains header of "two".
+  fs::create_directories(dir_->file("mixed"));
+  fs::copy_file(two + "/r50_gains.h", dir_->file("mixed/r50_gains.h"));
+  fs::copy_file(one + "/r50_controller.h", dir_->file("mixed/r50_controller.h"));
+  fs::copy_file(one + "/r50_controller.c", dir_->file("mixed/r50_controller.c"));
+  EXPECT_NE(compile(dir_->file("mixed"), dir_->file("mixed"), dir_->file("mixed.log")), 0);
+  EXPECT_NE(testing::read_text(dir_->file("mixed.log"))
+                .find("r50_gains.h and r50_controller.c come from different exports"),
+            std::string::npos)
+      << testing::read_text(dir_->file("mixed.log"));
+  // Its own gains header, but the controller header of "two".
+  fs::copy_file(one + "/r50_gains.h", dir_->file("mixed/r50_gains.h"),
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(two + "/r50_controller.h", dir_->file("mixed/r50_controller.h"),
+                fs::copy_options::overwrite_existing);
+  EXPECT_NE(compile(dir_->file("mixed"), dir_->file("mixed"), dir_->file("mixed.log")), 0);
+  EXPECT_NE(testing::read_text(dir_->file("mixed.log"))
+                .find("r50_controller.h and r50_controller.c come from different exports"),
+            std::string::npos)
+      << testing::read_text(dir_->file("mixed.log"));
+}
+
 // Each bad input: exit 2, a message naming the problem, and no file written.
 TEST_F(ExportCommand, BadInputWritesNothing) {
   struct Case {

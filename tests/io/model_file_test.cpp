@@ -221,7 +221,7 @@ TEST(ModelFile, MalformedAndEmptyDocuments) {
 
 TEST(ModelFile, FileErrorsNameThePath) {
   EXPECT_EQ(error_of([] { load_model_file("models/does-not-exist.yaml"); }),
-            "models/does-not-exist.yaml: cannot read (No such file or directory)");
+            "models/does-not-exist.yaml: cannot read the model file: No such file or directory");
 }
 
 }  // namespace

@@ -219,7 +219,13 @@ TEST(YamlReader, MalformedInputNamesFileAndLine) {
   EXPECT_THAT(error_of([] { YamlNode::load_string("{\"a\": [1,\n 2}", "bad.json"); }),
               StartsWith("bad.json:2: malformed JSON: "));
   EXPECT_EQ(error_of([] { YamlNode::load_string("a: 1\n---\nb: 2\n", "two.yaml"); }),
-            "two.yaml:3: 2 documents in one file; expected one");
+            "two.yaml:2: more than one document in one file; expected one");
+  // A closing brace too many, then more text: found by the parser fuzz
+  // targets, where yaml-cpp's LoadAll reads documents without end.
+  EXPECT_THAT(error_of([] {
+                YamlNode::load_string("{\"a\": 1,\n \"b\": 2\n },\n \"c\": 3\n}\n", "extra.json");
+              }),
+              StartsWith("extra.json:"));
   const YamlNode empty = YamlNode::load_string("# only a comment\n", "empty.yaml");
   EXPECT_TRUE(empty.is_null());
   EXPECT_EQ(error_of([&] { empty.expect_map(); }), "empty.yaml:1: expected a map, got nothing (null)");
@@ -227,9 +233,9 @@ TEST(YamlReader, MalformedInputNamesFileAndLine) {
 
 TEST(YamlReader, UnreadableFile) {
   EXPECT_EQ(error_of([] { YamlNode::load_file("no/such/file.yaml"); }),
-            "no/such/file.yaml: cannot read (No such file or directory)");
+            "no/such/file.yaml: cannot read the file: No such file or directory");
   EXPECT_EQ(error_of([] { YamlNode::load_file(AEROTUNE_SOURCE_DIR); }),
-            std::string(AEROTUNE_SOURCE_DIR) + ": cannot read (is a directory)");
+            std::string(AEROTUNE_SOURCE_DIR) + ": cannot read the file: it is a directory");
 }
 
 TEST(YamlReader, JsonReadsLikeTheSameYaml) {

@@ -180,7 +180,7 @@ TEST_P(TuneAnalytic, StabiliseFirstFromAStartWhereSoftGoalsAreNotFinite) {
   } catch (const NumericalError& e) {
     EXPECT_STREQ(e.what(),
                  "tune: no start reached an evaluated point (start 0: numerical_failure: at the "
-                 "start point, goal 'tracking' has a non-finite value on model 0)");
+                 "start point, goal 'tracking' has a non-finite value on model 0 (analytic))");
   }
 }
 
@@ -201,7 +201,7 @@ TEST_P(TuneAnalytic, NonFiniteTrialPointsAreRejectedNotFatal) {
   if (GetParam().backend == TuneBackend::kNlopt && GetParam().algorithm == NloptAlgorithm::kSlsqp) {
     // The path went through the region (else this test proves nothing).
     EXPECT_NE(s.message.find("rejected for non-finite values (first: goal 'tracking' has a "
-                             "non-finite value on model 0)"),
+                             "non-finite value on model 0 (analytic))"),
               std::string::npos)
         << s.message;
   }

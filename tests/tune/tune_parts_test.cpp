@@ -440,7 +440,7 @@ TEST(EpigraphProblem, NonFiniteValuesAndGoalContractBreaches) {
   EpigraphProblem problem(layout, scaling, *evaluator, RunLimits());
   double bad[3] = {0.9, 0.5, 0.0};
   EXPECT_EQ(problem.evaluate(bad, false), EpigraphProblem::Status::kNonFinite);
-  EXPECT_EQ(problem.non_finite_message(), "goal 'nan' has a non-finite value on model 0");
+  EXPECT_EQ(problem.non_finite_message(), "goal 'nan' has a non-finite value on model 0 (analytic)");
   EXPECT_FALSE(problem.has_best());  // a non-finite point is never the best
   double good[3] = {0.1, 0.5, 0.0};
   EXPECT_EQ(problem.evaluate(good, false), EpigraphProblem::Status::kOk);

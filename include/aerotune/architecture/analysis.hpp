@@ -1,6 +1,11 @@
 // Closed-loop analysis of an architecture on every model: poles and
 // stability; loop-at-a-time margins at each analysis point (every other loop
-// closed); peak |S| and |T|; the step response of each loop's command.
+// closed); peak |S| and |T|; the step response of each axis's command.
+//
+// An unstable design is analysed, not rejected: its poles and stability are
+// reported with the axes whose command excites an unstable pole that their
+// outputs show; margins (which describe a stable loop) and the step metrics
+// of a diverging axis are absent, each with a note saying why.
 #pragma once
 
 #include <string>
@@ -32,17 +37,28 @@ struct ModelAnalysis {
   double spectral_radius = 0.0;  // max |z| of the closed loop
   double min_decay_rate = 0.0;   // min over poles of -Re(s) (1/s), s = log(z)/Ts
   std::vector<Pole> poles;
+  // Axes whose command excites an unstable pole that their controlled
+  // variable or actuator shows (empty when the closed loop is stable).
+  std::vector<std::string> unstable_axes;
 };
 
 struct LoopAnalysis {
   std::string point;
   int model = 0;
+  // False when the closed loop is unstable: the margins are then left at
+  // their defaults and mean nothing; `note` says why.
+  bool valid = true;
+  std::string note;
   LoopMargins margins;
 };
 
 struct StepAnalysis {
   std::string axis;
   int model = 0;
+  // False when the step diverges (the axis sees an unstable pole): the
+  // metrics mean nothing; `note` says why.
+  bool valid = true;
+  std::string note;
   StepMetrics metrics;  // of the controlled variable; peak_actuator of the axis's actuator
 };
 

@@ -12,6 +12,7 @@ enum class ErrorKind {
   kInput,      // bad user input (a file, a spec, a flag)
   kNumerical,  // a computation could not be carried out (a singular loop, ...)
   kInternal,   // a broken invariant inside the engine
+  kOutput,     // a result could not be written (a full disk, a closed pipe)
 };
 
 const char* to_string(ErrorKind kind);
@@ -34,6 +35,11 @@ class InputError : public Error {
 class NumericalError : public Error {
  public:
   explicit NumericalError(const std::string& message) : Error(ErrorKind::kNumerical, message) {}
+};
+
+class OutputError : public Error {
+ public:
+  explicit OutputError(const std::string& message) : Error(ErrorKind::kOutput, message) {}
 };
 
 }  // namespace aerotune

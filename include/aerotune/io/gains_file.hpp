@@ -25,6 +25,7 @@ struct CommandFilterRecord {
   std::string axis;
   double wn_hz = 0.0;
   double zeta = 0.0;
+  std::string location;  // "file:line: key.path" when read from a file
 };
 
 struct GainsFile {

@@ -29,10 +29,11 @@ namespace aerotune::io {
 
 class YamlNode {
  public:
-  // Parses a whole file; throws InputError "file:line: ..." for malformed
-  // YAML/JSON, "file: cannot read (reason)" when it cannot be opened. An
-  // empty file gives a null root; more than one YAML document is an error.
-  static YamlNode load_file(const std::string& path);
+  // Parses a whole file (read by read_text_file, `what` naming it);
+  // throws InputError "file:line: ..." for malformed YAML/JSON, "file:
+  // cannot read the <what>: reason" when it cannot be read. An empty file
+  // gives a null root; more than one YAML document is an error.
+  static YamlNode load_file(const std::string& path, const std::string& what = "file");
   // Parses text; `source` names it in messages (a path or "<string>").
   static YamlNode load_string(const std::string& text, const std::string& source);
 

@@ -34,6 +34,15 @@ double spectral_radius(const StateSpace& sys);
 // max Re s <= -min_decay. InputError for a negative or non-finite min_decay.
 bool is_stable(const StateSpace& sys, double min_decay = 0.0);
 
+// The poles on or outside the stability boundary (|z| >= 1 discrete, Re s
+// >= 0 continuous) that input `input` excites and one of `outputs` shows:
+// |w^H b| |c v| above rounding (1e-9 of |w| |b| |c| |v|), v and w the pole's
+// right and left eigenvectors. Where the eigenvectors are too ill-conditioned
+// to tell (a defective A), every unstable pole counts as seen. Empty for a
+// stable channel: the channel's response stays bounded.
+std::vector<Pole> unstable_poles_of_channel(const StateSpace& sys, int input,
+                                            const std::vector<int>& outputs);
+
 // Steady-state gain G(0) (continuous) or G(1) (discrete). Entries that are
 // unbounded (a pole at s = 0 or z = 1 that reaches that channel) are +inf.
 // "Reaches" is decided on the channel's minimal realisation (controllable

@@ -47,6 +47,12 @@ struct HybridSimulationOptions {
   // each the value the controller computed at the sample, held in between.
   // An unknown name is an InputError with did-you-mean.
   std::vector<std::string> record_signals;
+  // A plant state, controller state or actuator command larger in
+  // magnitude than this (its own units) ends the run:
+  // the closed loop diverges (an unstable design is reported, not an
+  // error). So does a CVODE failure once a state has grown past
+  // divergence_limit * 1e-6 or is not finite. > 0.
+  double divergence_limit = 1e9;
 
   // Throws InputError naming the offending field.
   void validate() const;
@@ -80,6 +86,14 @@ struct HybridSimulationResult {
 
   long cvode_steps = 0;  // CVODE internal steps in total (0 for a discrete plant)
 
+  // The run ended early because the closed loop diverged: the rows hold the
+  // samples up to the last one whose state was still finite and within the
+  // limit; `diverged_at_s` is when the limit was crossed, and the note says
+  // how. False for a complete run.
+  bool diverged = false;
+  double diverged_at_s = std::numeric_limits<double>::quiet_NaN();
+  std::string divergence_note;
+
   int num_samples() const;
   // Rows of the sample instants only.
   Eigen::MatrixXd at_samples(const Eigen::MatrixXd& m) const;
@@ -89,7 +103,8 @@ struct HybridSimulationResult {
 // rest for the exogenous input sequence `exogenous` (samples x
 // diagram.inputs, the value of sample k). Throws InputError for bad options,
 // a wrong column count or an unknown model, NumericalError when CVODE fails
-// (with its flag and the time reached).
+// (with its flag and the time reached) while the state is still moderate;
+// a diverging closed loop ends the run with `diverged` set instead.
 HybridSimulationResult simulate_hybrid(const Architecture& architecture, int model,
                                        const Eigen::MatrixXd& exogenous,
                                        const HybridSimulationOptions& options = {});
