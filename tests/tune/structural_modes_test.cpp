@@ -1,0 +1,93 @@
+// The reference problem on a plant with twenty lightly damped structural
+// modes (12-40 Hz, zeta 0.02, driven by dlat and dlon, seen on p and q),
+// strong enough that the spec's start gains make the closed loop unstable:
+// the analysis reports the unstable axes instead of failing, and the tune
+// stabilises the start before it looks at the other goals.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "aerotune/architecture/analysis.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
+#include "aerotune/tune/tune.hpp"
+#include "support/reference_problem.hpp"
+#include "support/structural_modes.hpp"
+
+namespace aerotune {
+namespace {
+
+TuningSpec spec_with_structural_modes(double coupling) {
+  TuningSpec spec = testing::reference_spec();
+  testing::StructuralModes modes;
+  modes.coupling = coupling;
+  for (SpecModel& m : spec.models) m.model.system = testing::with_structural_modes(m.model.system, modes);
+  return spec;
+}
+
+AnalysisOptions analysis_options(const TuningSpec& spec) {
+  AnalysisOptions o;
+  o.grid_rad_s = frequency_grid_rad_s(spec);
+  return o;
+}
+
+// A mode's peak in p/dlat is coupling / (2 zeta): 0.5 puts twenty peaks of
+// 12.5 rad/s per unit stick across the rate loop's roll-off, against the
+// rigid body's few rad/s.
+constexpr double kCoupling = 0.5;
+
+TEST(StructuralModes, TheStartIsUnstableAndAnalysedNotRejected) {
+  const TuningSpec spec = spec_with_structural_modes(kCoupling);
+  const Architecture architecture = build_architecture(spec);
+  const ArchitectureAnalysis a = analyze_architecture(architecture, analysis_options(spec));
+  ASSERT_EQ(a.models.size(), 3u);
+  const ModelAnalysis& nominal = a.models[0];
+  EXPECT_FALSE(nominal.stable);
+  EXPECT_GE(nominal.spectral_radius, 1.0);
+  ASSERT_FALSE(nominal.poles.empty());
+  double largest = 0.0;
+  for (const Pole& p : nominal.poles) largest = std::max(largest, std::abs(p.value));
+  EXPECT_DOUBLE_EQ(largest, nominal.spectral_radius);
+  // The modes act on roll and pitch only: those are the axes reported.
+  for (const std::string& axis : nominal.unstable_axes) {
+    EXPECT_TRUE(axis == "roll" || axis == "pitch") << axis;
+  }
+  EXPECT_FALSE(nominal.unstable_axes.empty());
+  for (const LoopAnalysis& l : a.loops) {
+    if (l.model != 0) continue;
+    EXPECT_FALSE(l.valid) << l.point;
+    EXPECT_FALSE(l.note.empty()) << l.point;
+  }
+  for (const StepAnalysis& s : a.steps) {
+    if (s.model != 0) continue;
+    const bool sees = std::find(nominal.unstable_axes.begin(), nominal.unstable_axes.end(),
+                                s.axis) != nominal.unstable_axes.end();
+    EXPECT_EQ(s.valid, !sees) << s.axis;
+  }
+}
+
+TEST(StructuralModes, TheTuneStabilisesTheStartFirst) {
+  const TuningSpec spec = spec_with_structural_modes(kCoupling);
+  Architecture architecture = build_architecture(spec);
+  const auto goals = make_spec_goals(spec, architecture);
+  TuneOptions options = spec.tuning;
+  options.starts = 1;
+  options.threads = 1;
+  const TuneResult r = tune(architecture, goals, options, spec.goal_context);
+  ASSERT_EQ(r.summary.starts.size(), 1u);
+  const StartSummary& s = r.summary.starts[0];
+  EXPECT_EQ(s.message.rfind("stabilised first in ", 0), 0u) << s.message;
+  EXPECT_TRUE(std::isfinite(r.summary.soft)) << s.message;
+  // The result's closed loop is stable on every model, by the analysis's
+  // own eigenvalues (not the tune's).
+  for (int p = 0; p < architecture.num_parameters(); ++p) architecture.set_parameter(p, r.parameters(p));
+  const ArchitectureAnalysis a = analyze_architecture(architecture, analysis_options(spec));
+  for (const ModelAnalysis& m : a.models) {
+    EXPECT_TRUE(m.stable) << "model " << m.model << ": spectral radius " << m.spectral_radius;
+    EXPECT_TRUE(m.unstable_axes.empty());
+  }
+}
+
+}  // namespace
+}  // namespace aerotune
