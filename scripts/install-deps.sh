@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Installs every build and test dependency of aerotune from Debian packages.
-# Idempotent: packages already present are left alone; prints what it did.
+# Installs every build and test dependency of aerotune: Debian packages,
+# and the npm packages pinned in third_party/node/package-lock.json (the
+# report's charting library, embedded at build time, and the browser
+# driver of its test, which drives Debian's chromium: nothing downloads a
+# browser). Idempotent: what is present is left alone; prints what it did.
 # Usage: scripts/install-deps.sh [--fixtures]
 #   --fixtures  also install the independent tools (python3-scipy) that the
 #               scripts under tests/fixtures/ use to regenerate fixtures.
@@ -11,7 +14,10 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libsundials-dev
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
+  chromium chromium-driver
 )
+# Node.js and npm: Debian's, unless a node with npm is already installed.
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--fixtures" ]]; then
   packages+=(python3-numpy python3-scipy python3-yaml octave octave-control)
 fi
@@ -27,12 +33,23 @@ done
 
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; else SUDO=; fi
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  echo "install-deps: installed ${#missing[@]} package(s)"
 fi
 
-if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; else SUDO=; fi
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-echo "install-deps: installed ${#missing[@]} package(s)"
+# The npm packages, exactly as the lock file pins them; again only when the
+# installed tree was made from another lock file.
+node_dir="$(cd "$(dirname "$0")/.." && pwd)/third_party/node"
+stamp="$node_dir/node_modules/.aerotune-package-lock.json"
+if [[ -f "$stamp" ]] && cmp -s "$stamp" "$node_dir/package-lock.json"; then
+  echo "install-deps: npm packages already installed (third_party/node)"
+else
+  echo "install-deps: npm ci in third_party/node"
+  (cd "$node_dir" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+  cp "$node_dir/package-lock.json" "$stamp"
+fi

@@ -26,5 +26,7 @@ void register_tune_command(CLI::App& app);
 void register_sweep_command(CLI::App& app);
 // aerotune simulate (src/cli/simulate_command.cpp).
 void register_simulate_command(CLI::App& app);
+// aerotune report (src/cli/report_command.cpp).
+void register_report_command(CLI::App& app);
 
 }  // namespace aerotune::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   aerotune::cli::register_tune_command(app);
   aerotune::cli::register_sweep_command(app);
   aerotune::cli::register_simulate_command(app);
+  aerotune::cli::register_report_command(app);
 
   try {
     app.parse(argc, argv);

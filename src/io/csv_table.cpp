@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "aerotune/core/error.hpp"
@@ -23,10 +24,32 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
+// Fields separated by commas; a field that starts with a double quote runs
+// to the closing quote ("" inside is one quote), commas included.
 std::vector<std::string> split_fields(const std::string& line) {
   std::vector<std::string> out;
   std::size_t start = 0;
   while (true) {
+    const std::size_t begin = line.find_first_not_of(" \t", start);
+    if (begin != std::string::npos && line[begin] == '"') {
+      std::string field;
+      std::size_t i = begin + 1;
+      for (; i < line.size(); ++i) {
+        if (line[i] != '"') {
+          field += line[i];
+        } else if (i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          break;
+        }
+      }
+      out.push_back(field);
+      const std::size_t comma = line.find(',', i);
+      if (comma == std::string::npos) return out;
+      start = comma + 1;
+      continue;
+    }
     const std::size_t comma = line.find(',', start);
     out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos
                                                                      : comma - start)));
@@ -52,8 +75,14 @@ std::string exact(double v) { return fmt::format("{}", v); }
 
 }  // namespace
 
-CsvTable parse_csv_table(const std::string& text, const std::string& source,
-                         const std::vector<std::string>& names, const std::string& increasing) {
+CsvTable parse_csv_columns(const std::string& text, const std::string& source,
+                           const CsvRequest& request) {
+  std::vector<std::string> names = request.numbers;
+  names.insert(names.end(), request.optional_numbers.begin(), request.optional_numbers.end());
+  const std::size_t num_numeric = names.size();
+  const std::size_t num_finite = request.numbers.size();
+  names.insert(names.end(), request.text.begin(), request.text.end());
+  const std::string& increasing = request.increasing;
   CsvTable table;
   table.path = source;
   std::istringstream in(text);
@@ -98,7 +127,8 @@ CsvTable parse_csv_table(const std::string& text, const std::string& source,
       increasing.empty()
           ? -1
           : static_cast<int>(std::find(names.begin(), names.end(), increasing) - names.begin());
-  std::vector<std::vector<double>> values(names.size());
+  std::vector<std::vector<double>> values(num_numeric);
+  table.text.resize(names.size() - num_numeric);
   while (next_line()) {
     const std::vector<std::string> f = split_fields(line);
     if (f.size() != table.header.size()) {
@@ -107,6 +137,16 @@ CsvTable parse_csv_table(const std::string& text, const std::string& source,
     }
     for (std::size_t c = 0; c < names.size(); ++c) {
       const std::string& field = f[static_cast<std::size_t>(index[c])];
+      if (c >= num_numeric) {
+        table.text[c - num_numeric].push_back(field);
+        continue;
+      }
+      if (c >= num_finite && (field.empty() || field == "nan" || field == "inf" || field == "-inf")) {
+        values[c].push_back(field == "inf"    ? std::numeric_limits<double>::infinity()
+                            : field == "-inf" ? -std::numeric_limits<double>::infinity()
+                                              : std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       char* end = nullptr;
       const double v = std::strtod(field.c_str(), &end);
       if (field.empty() || end != field.c_str() + field.size()) {
@@ -130,6 +170,18 @@ CsvTable parse_csv_table(const std::string& text, const std::string& source,
         Eigen::Map<const Eigen::VectorXd>(column.data(), static_cast<Eigen::Index>(column.size())));
   }
   return table;
+}
+
+CsvTable parse_csv_table(const std::string& text, const std::string& source,
+                         const std::vector<std::string>& names, const std::string& increasing) {
+  CsvRequest request;
+  request.numbers = names;
+  request.increasing = increasing;
+  return parse_csv_columns(text, source, request);
+}
+
+CsvTable read_csv_columns(const std::string& path, const CsvRequest& request) {
+  return parse_csv_columns(read_text_file(path, "CSV file"), path, request);
 }
 
 CsvTable read_csv_table(const std::string& path, const std::vector<std::string>& names,

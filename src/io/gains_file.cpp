@@ -125,8 +125,10 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
   }
   const io::YamlNode params = root.required("parameters");
   if (!params.is_map()) params.fail("expected a map of parameter name to value");
+  g.parameters_line = params.line();
   for (const auto& [name, node] : params.entries()) {
     g.parameters.emplace_back(name, node.as_finite_double());
+    g.parameter_lines.push_back(node.line());
   }
   if (auto goals = root.optional("goals")) {
     for (const auto& node : goals->elements()) {
@@ -152,21 +154,31 @@ void apply_gains(const GainsFile& gains, const std::string& source, Architecture
   std::vector<bool> seen(arch.num_parameters(), false);
   std::vector<std::string> names;
   for (int i = 0; i < arch.num_parameters(); ++i) names.push_back(arch.parameter_ref(i).name);
-  for (const auto& [name, value] : gains.parameters) {
+  // "file:line" of entry p (or of `parameters:` for p < 0), as the file gives it.
+  const auto at = [&](int p) {
+    const int line = p < 0 ? gains.parameters_line
+                           : (static_cast<std::size_t>(p) < gains.parameter_lines.size()
+                                  ? gains.parameter_lines[static_cast<std::size_t>(p)]
+                                  : 0);
+    return line > 0 ? fmt::format("{}:{}", source, line) : source;
+  };
+  for (std::size_t p = 0; p < gains.parameters.size(); ++p) {
+    const auto& [name, value] = gains.parameters[p];
+    const std::string where = at(static_cast<int>(p));
     int index = -1;
     try {
       index = arch.parameter_index(name);
     } catch (const InputError&) {
-      throw InputError(fmt::format("{}: parameters.{}: the spec has no parameter '{}'{}", source,
+      throw InputError(fmt::format("{}: parameters.{}: the spec has no parameter '{}'{}", where,
                                    name, name, did_you_mean(name, names)));
     }
     if (!std::isfinite(value)) {
-      throw InputError(fmt::format("{}: parameters.{}: value is not finite", source, name));
+      throw InputError(fmt::format("{}: parameters.{}: value is not finite", where, name));
     }
     try {
       trial.set_parameter(index, value);
     } catch (const InputError& e) {
-      throw InputError(fmt::format("{}: parameters.{}: {}", source, name, e.what()));
+      throw InputError(fmt::format("{}: parameters.{}: {}", where, name, e.what()));
     }
     seen[index] = true;
   }
@@ -190,7 +202,7 @@ void apply_gains(const GainsFile& gains, const std::string& source, Architecture
     for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
     throw InputError(fmt::format("{}: parameters: missing tunable parameter(s) {} (the gains file "
                                  "does not match the spec)",
-                                 source, list));
+                                 at(-1), list));
   }
   arch = std::move(trial);
 }

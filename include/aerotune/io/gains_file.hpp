@@ -44,6 +44,10 @@ struct GainsFile {
   std::vector<CommandFilterRecord> command_filters;
   // Every parameter by global name, in architecture order.
   std::vector<std::pair<std::string, double>> parameters;
+  // Where they were read (1-based lines; 0 when not read from a file), for
+  // apply_gains' messages: the `parameters:` key and each entry.
+  int parameters_line = 0;
+  std::vector<int> parameter_lines;
 };
 
 // Non-cryptographic content hash for provenance: "fnv1a64:<16 hex digits>".
@@ -60,7 +64,8 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source);
 
 // Sets the architecture's parameters from the file. Every tunable parameter
 // must be present; fixed ones present in the file override the spec's value
-// (the sweep moves wn). Throws InputError naming the file for an unknown
+// (the sweep moves wn). Throws InputError naming the file (and the line,
+// when the file was read by parse_gains_file) for an unknown
 // parameter (with did-you-mean), a missing tunable one, or a value the block
 // cannot take. The architecture is unchanged on error.
 void apply_gains(const GainsFile& gains, const std::string& source, Architecture& architecture);
