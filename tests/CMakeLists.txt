@@ -17,6 +17,14 @@ if(TARGET test_export)
 endif()
 aerotune_test(tune DEPS aerotune_tune aerotune_problem)
 aerotune_test(sweep DEPS aerotune_sweep aerotune_problem)
+aerotune_test(report DEPS aerotune_report aerotune_problem)
+# The report opened in Debian's chromium, driven by playwright-core from
+# third_party/node (tests/report/browser_test.mjs; screenshots in report-test/).
+find_program(AEROTUNE_NODE node)
+add_test(NAME ReportInBrowser
+         COMMAND ${AEROTUNE_NODE} ${PROJECT_SOURCE_DIR}/tests/report/browser_test.mjs
+                 --aerotune $<TARGET_FILE:aerotune> --out ${PROJECT_BINARY_DIR}/report-test)
+set_tests_properties(ReportInBrowser PROPERTIES TIMEOUT 300)
 aerotune_test(cli DEPS aerotune_problem nlohmann_json::nlohmann_json)
 if(TARGET test_cli)
   add_dependencies(test_cli aerotune)

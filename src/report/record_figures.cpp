@@ -46,6 +46,30 @@ std::string unit_of(const CsvTable& t, const std::string& name) {
   return "";
 }
 
+// A long record drawn with at most 2 * buckets points: in each of `buckets`
+// equal runs of samples its smallest and its largest, in time order, so
+// every peak (a saturation, a spike) stays on the plot.
+constexpr std::size_t kBuckets = 600;
+Json record_series(const std::string& name, const std::string& group, const std::string& role,
+                   const std::vector<double>& t, const std::vector<double>& y) {
+  if (t.size() <= 2 * kBuckets) return make_series(name, group, role, t, y);
+  std::vector<double> tx, yx;
+  for (std::size_t b = 0; b < kBuckets; ++b) {
+    const std::size_t begin = b * t.size() / kBuckets, end = (b + 1) * t.size() / kBuckets;
+    std::size_t lo = begin, hi = begin;
+    for (std::size_t k = begin; k < end; ++k) {
+      if (y[k] < y[lo]) lo = k;
+      if (y[k] > y[hi]) hi = k;
+    }
+    for (std::size_t k : {std::min(lo, hi), std::max(lo, hi)}) {
+      if (!tx.empty() && tx.back() == t[k]) continue;
+      tx.push_back(t[k]);
+      yx.push_back(y[k]);
+    }
+  }
+  return make_series(name, group, role, tx, yx);
+}
+
 Json with_mode(Json series, const char* mode) {
   series["mode"] = mode;
   return series;
@@ -209,14 +233,14 @@ nlohmann::ordered_json simulation_figure(const std::string& path, const Architec
                             {unit.empty() ? ac.axis->controlled : fmt::format("{} ({})", ac.axis->controlled, unit), false});
     for (const std::string& n : ac.angle) {
       const char* role = n == ac.axis->controlled ? "measured" : (n == ac.axis->command ? "secondary" : "reference");
-      angle["series"].push_back(make_series(n, n, role, t, col(n)));
+      angle["series"].push_back(record_series(n, n, role, t, col(n)));
     }
     Json act = make_panel(fmt::format("{}: actuator {}", ac.axis->name, ac.axis->actuator), {"time (s)", false},
                           {"actuator", false});
     for (const std::string& n : ac.actuator) {
       const bool after = n == ac.axis->actuator;
-      act["series"].push_back(make_series(after ? n + " (after saturation)" : n + " (before saturation)", n,
-                                          after ? "measured" : "secondary", t, col(n)));
+      act["series"].push_back(record_series(after ? n + " (after saturation)" : n + " (before saturation)", n,
+                                            after ? "measured" : "secondary", t, col(n)));
     }
     figure["panels"].push_back(std::move(angle));
     figure["panels"].push_back(std::move(act));
