@@ -150,6 +150,7 @@ async function openReport(browser, name, gains, extra) {
     check(byId[p] && byId[p].lines > 0, `${name}: Bode plot ${p} is drawn`);
   }
   await page.screenshot({ path: path.join(out, name + '.png'), fullPage: false });
+  await page.locator('#goal-0').screenshot({ path: path.join(out, name + '-goal-0.png') });
   await context.close();
   return { html, size, data, page, expected, figures: byId };
 }
