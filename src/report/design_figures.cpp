@@ -112,6 +112,7 @@ nlohmann::ordered_json design_figures(const TuningSpec& spec, const Architecture
           if constexpr (std::is_same_v<T, StabilityGoalConfig>) return stability_figure(c, goal, config);
         },
         spec.goals[g]));
+    for (Json& panel : figures.back()["panels"]) merge_coincident_points(panel);
     figures.back()["goal"] = goal;
     figures.back()["kind"] = goal_kind(spec.goals[g]);
   }

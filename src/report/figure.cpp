@@ -71,6 +71,35 @@ Json make_point(const std::string& name, const std::string& group, const std::st
   return s;
 }
 
+void merge_coincident_points(Json& panel) {
+  Json kept = Json::array();
+  std::vector<std::size_t> worst;  // indices into kept
+  for (Json& s : panel["series"]) {
+    if (s["role"] != "worst" || s["x"].size() != 1) {
+      kept.push_back(std::move(s));
+      continue;
+    }
+    bool merged = false;
+    for (std::size_t w : worst) {
+      Json& into = kept[w];
+      if (into["x"] != s["x"] || into["y"] != s["y"]) continue;
+      const std::string a = into["labels"][0], b = s["labels"][0];
+      const auto ca = a.find(": "), cb = b.find(": ");
+      into["labels"][0] = (ca != std::string::npos && cb != std::string::npos && a.substr(ca) == b.substr(cb))
+                              ? a.substr(0, ca) + ", " + b
+                              : a + "; " + b;
+      into["group"] = "worst";
+      merged = true;
+      break;
+    }
+    if (!merged) {
+      worst.push_back(kept.size());
+      kept.push_back(std::move(s));
+    }
+  }
+  panel["series"] = std::move(kept);
+}
+
 double finite_max(const std::vector<double>& values, double fallback) {
   double best = -INFINITY;
   for (double v : values) {

@@ -62,6 +62,11 @@ Json between(const std::string& name, const std::string& group, const std::strin
 Json make_point(const std::string& name, const std::string& group, const std::string& role,
                 double x, double y, const std::string& label);
 
+// Worst points of several models at one place (models with the same
+// response) as one point: labels "model: text" with the same text become
+// "model, model: text", the rest are joined with "; ".
+void merge_coincident_points(Json& panel);
+
 // Largest finite value of `values` (or `fallback` when there is none).
 double finite_max(const std::vector<double>& values, double fallback);
 double finite_min(const std::vector<double>& values, double fallback);

@@ -30,6 +30,8 @@ std::vector<std::complex<double>> s_poles(const Architecture& arch, int model) {
   return out;
 }
 
+std::string point_label(const Json& point) { return point["labels"][0].get<std::string>(); }
+
 struct PoleMeasure {
   double min_decay = std::numeric_limits<double>::quiet_NaN();
   double decay_scale = 1.0;
@@ -54,13 +56,16 @@ Json pole_figure(FigureContext& c, int goal, const GoalCommon& common, const Pol
   Json figure = make_figure(fmt::format("goal-{}", goal), common.name, "goals", caption, 1);
   Json panel = make_panel("closed-loop poles, s = log(z) / Ts", {"Re s (1/s)", false}, {"Im s (rad/s)", false});
   const double nyquist = kPi / arch.sample_time();
+  // The default view: the poles within half the Nyquist rate of the origin,
+  // where the loop's dynamics are; faster ones are a zoom out away.
+  const double view = 0.5 * nyquist;
   std::vector<std::vector<std::complex<double>>> all;
   double re_min = -1.0, re_max = 0.0, im_max = 1.0;
   int off_view = 0;
   for (int m : models) {
     all.push_back(s_poles(arch, m));
     for (const auto& s : all.back()) {
-      if (s.real() < -nyquist) {
+      if (std::abs(s) > view) {
         ++off_view;
         continue;
       }
@@ -117,15 +122,19 @@ Json pole_figure(FigureContext& c, int goal, const GoalCommon& common, const Pol
     panel["series"].push_back(make_series(model, model, "poles", x, y));
     for (const GoalReport* r : reports) {
       if (r->model != models[mi] || all[mi].empty()) continue;
-      panel["series"].push_back(make_point("worst", model, "worst", x[worst], y[worst], value_label(*r)));
+      Json point = make_point("worst", model, "worst", x[worst], y[worst],
+                              fmt::format("{} at s = {}{:+.4g}i", value_label(*r), short_number(x[worst], 4), y[worst]));
+      point["hover_only"] = true;  // slow poles crowd: the labels go in the notes
+      panel["series"].push_back(std::move(point));
+      panel["notes"].push_back("worst pole: " + point_label(panel["series"].back()));
     }
   }
   panel["x_range"] = {plot_number(x0), plot_number(x1)};
   panel["y_range"] = {plot_number(-y1), plot_number(y1)};
   if (off_view > 0) {
     panel["notes"].push_back(fmt::format(
-        "{} pole(s) decaying faster than the Nyquist rate {} 1/s lie left of the view (zoom out)",
-        off_view, short_number(nyquist, 4)));
+        "{} pole(s) with |s| above half the Nyquist rate ({} rad/s) lie outside the view (zoom out)",
+        off_view, short_number(view, 4)));
   }
   figure["panels"].push_back(std::move(panel));
   return figure;

@@ -142,13 +142,16 @@ nlohmann::ordered_json sweep_figure(const std::string& path, const Architecture&
     wv["labels"] = names;
     goal["series"].push_back(std::move(wv));
     goal["series"].push_back(make_series("bound", "bound", "bound", {x.front(), x.back()}, {1.0, 1.0}));
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const std::size_t r = rows[i];
+    // Each failed step crossed on the panel of what stopped it (hover for
+    // why): the actuator, or a hard goal.
+    for (const std::size_t r : rows) {
       if (ok[r] == "true") continue;
       const std::string why = stopped_by[r].empty() ? "not good" : stopped_by[r];
-      const std::string label = fmt::format("{} Hz: {}", short_number(wn[r], 4), why);
-      act["series"].push_back(make_point("failed step", "failed", "worst", wn[r], peak[r], label));
-      goal["series"].push_back(make_point("failed step", "failed", "worst", wn[r], worst[r], label));
+      Json cross = make_point("failed step", "failed", "worst", wn[r],
+                              why == "actuator" ? peak[r] : worst[r],
+                              fmt::format("{} Hz: stopped by {}", short_number(wn[r], 4), why));
+      cross["hover_only"] = true;
+      (why == "actuator" ? act : goal)["series"].push_back(std::move(cross));
     }
     if (stop >= 0) {
       const std::size_t r = rows[static_cast<std::size_t>(stop)];

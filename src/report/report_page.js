@@ -198,6 +198,7 @@
   function traces(figure) {
     const out = [];
     const shown = new Set();
+    const shownGroups = new Set();
     figure.panels.forEach((panel, i) => {
       const xa = axisName('x', i), ya = axisName('y', i);
       for (const s of panel.series) {
@@ -214,7 +215,7 @@
             break;
           case 'secondary':
             Object.assign(t, { mode: 'lines', line: { color: colour, width: 1.2, dash: 'dot' } });
-            legend = false;
+            legend = !shownGroups.has(s.group);  // a model's secondary signal toggles with the model
             break;
           case 'bound':
             Object.assign(t, { mode: 'lines', line: { color: '#000', width: 2 } });
@@ -238,7 +239,7 @@
             legend = s.group === 'stop' && legend;
             break;
           case 'worst':
-            Object.assign(t, { mode: 'markers+text', marker: { color: '#d62728', size: 11, symbol: 'x-thin-open', line: { width: 3, color: '#d62728' } }, text: s.labels, hovertext: s.labels, hoverinfo: 'text', textposition: 'top center', textfont: { size: 10, color: '#a11' } });
+            Object.assign(t, { mode: s.hover_only ? 'markers' : 'markers+text', marker: { color: '#d62728', size: 11, symbol: 'x-thin-open', line: { width: 3, color: '#d62728' } }, text: s.labels, hovertext: s.labels, hoverinfo: 'text', textposition: 'top center', textfont: { size: 10, color: '#a11' } });
             legend = false;
             break;
           case 'poles':
@@ -255,7 +256,10 @@
           if (s.labels) { t.hovertext = s.labels; t.hovertemplate = '%{y:.4g} at %{x:.4g}: %{hovertext}<extra>' + s.name + '</extra>'; }
         }
         t.showlegend = legend;
-        if (legend) shown.add(legendKey);
+        if (legend) {
+          shown.add(legendKey);
+          shownGroups.add(s.group);
+        }
         out.push(t);
       }
     });

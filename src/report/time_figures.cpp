@@ -126,9 +126,9 @@ Json feedforward_figure(FigureContext& c, int goal, const FeedforwardAuthorityGo
       std::vector<std::string> outputs = {axis.feedforward_output};
       if (!axis.actuator.empty()) outputs.push_back(axis.actuator);
       const auto r = step_of(arch, m, axis.command, outputs, steps, config.step_size);
-      for (const auto& col : r) {
-        edge = std::max({edge, finite_max(col, edge), -finite_min(col, -edge)});
-      }
+      // The view is u_ff's and the actuator range's; the linear actuator
+      // command of a large step may leave it (zoom out to see it whole).
+      edge = std::max({edge, finite_max(r[0], edge), -finite_min(r[0], -edge)});
       lines.push_back(make_series(model, model, "measured", t, r[0]));
       if (r.size() > 1) lines.push_back(make_series(model + " actuator", model, "secondary", t, r[1]));
       for (const GoalReport* rep : reports) {
@@ -140,8 +140,15 @@ Json feedforward_figure(FigureContext& c, int goal, const FeedforwardAuthorityGo
       }
     }
     edge *= 1.15;
-    panel["series"].push_back(bound_region("violates", ends, {limit, limit}, edge));
-    panel["series"].push_back(bound_region("violates", ends, {-limit, -limit}, -edge));
+    // Both regions in one series, a gap between them: each closes on itself.
+    Json above = bound_region("violates", ends, {limit, limit}, edge);
+    const Json below = bound_region("violates", ends, {-limit, -limit}, -edge);
+    above["x"].push_back(nullptr);
+    above["y"].push_back(nullptr);
+    for (const Json& v : below["x"]) above["x"].push_back(v);
+    for (const Json& v : below["y"]) above["y"].push_back(v);
+    panel["series"].push_back(std::move(above));
+    panel["y_range"] = {plot_number(-edge), plot_number(edge)};
     for (auto& s : lines) panel["series"].push_back(std::move(s));
     panel["series"].push_back(make_series(fmt::format("limit +-{}", short_number(limit, 4)), "bound", "bound",
                                           {t.front(), t.back(), NAN, t.front(), t.back()},

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <complex>
+#include <sstream>
 #include <string>
 
 #include "aerotune/core/constants.hpp"
@@ -68,6 +69,16 @@ std::vector<Json> series_of(const Json& panel, const std::string& role) {
   return out;
 }
 
+// The models a worst point stands for: its label's "model, model: ...".
+std::vector<std::string> models_of(const Json& worst) {
+  std::string label = worst["labels"][0];
+  if (label.rfind("gap ", 0) == 0) label = label.substr(4);
+  std::vector<std::string> out;
+  std::stringstream in(label.substr(0, label.find(": ")));
+  for (std::string m; std::getline(in, m, ',');) out.push_back(m.substr(m.find_first_not_of(' ')));
+  return out;
+}
+
 // The figure index of the goal named `name` in the reference spec.
 std::string goal_id(const std::string& name) {
   const auto& goals = reference_spec().goals;
@@ -102,13 +113,36 @@ TEST(DesignFigures, DiskMarginWorstPointsGiveTheGoalValue) {
   for (const Json& panel : f["panels"]) {
     for (const Json& w : series_of(panel, "worst")) {
       if (panel["title"].get<std::string>().rfind("|S - 1/2|", 0) != 0) continue;
-      const GoalReport& r = goal_report("disk-margins", w["group"]);
-      EXPECT_NEAR(alpha * w["y"][0].get<double>(), r.value, kPlotRel * r.value) << w.dump();
-      EXPECT_NEAR(w["x"][0].get<double>(), r.frequency_hz, kPlotRel * r.frequency_hz);
-      ++checked;
+      for (const std::string& model : models_of(w)) {
+        const GoalReport& r = goal_report("disk-margins", model);
+        EXPECT_NEAR(alpha * w["y"][0].get<double>(), r.value, kPlotRel * r.value) << w.dump();
+        EXPECT_NEAR(w["x"][0].get<double>(), r.frequency_hz, kPlotRel * r.frequency_hz);
+        ++checked;
+      }
     }
   }
   EXPECT_EQ(checked, 3);  // one per model
+}
+
+TEST(DesignFigures, CoincidentWorstPointsAreOneLabelledPoint) {
+  // All three models share the yaw and heave loops: where the worst points
+  // coincide they are drawn once, naming every model.
+  int merged = 0;
+  for (const Json& f : reference_report().figures) {
+    for (const Json& panel : f["panels"]) {
+      const std::vector<Json> worst = series_of(panel, "worst");
+      for (std::size_t i = 0; i < worst.size(); ++i) {
+        if (models_of(worst[i]).size() > 1) {
+          ++merged;
+          EXPECT_EQ(worst[i]["group"], "worst");
+        }
+        for (std::size_t j = i + 1; j < worst.size(); ++j) {
+          EXPECT_FALSE(worst[i]["x"] == worst[j]["x"] && worst[i]["y"] == worst[j]["y"]) << panel["title"];
+        }
+      }
+    }
+  }
+  EXPECT_GT(merged, 0);
 }
 
 TEST(DesignFigures, NicholsExcludedRegionIsTheDiskBoundary) {
@@ -133,16 +167,20 @@ TEST(DesignFigures, SensitivityAndGainWorstPointsGiveTheGoalValue) {
   int checked = 0;
   for (const Json& panel : figure(goal_id("sensitivity"))["panels"]) {
     for (const Json& w : series_of(panel, "worst")) {
-      const GoalReport& r = goal_report("sensitivity", w["group"]);
-      EXPECT_NEAR(w["y"][0].get<double>() - bound.gain_db(r.frequency_hz), 20.0 * std::log10(r.value), 1e-4);
-      ++checked;
+      for (const std::string& model : models_of(w)) {
+        const GoalReport& r = goal_report("sensitivity", model);
+        EXPECT_NEAR(w["y"][0].get<double>() - bound.gain_db(r.frequency_hz), 20.0 * std::log10(r.value), 1e-4);
+        ++checked;
+      }
     }
   }
   for (const Json& panel : figure(goal_id("feedforward-gain"))["panels"]) {
     for (const Json& w : series_of(panel, "worst")) {
-      const GoalReport& r = goal_report("feedforward-gain", w["group"]);
-      EXPECT_NEAR(w["y"][0].get<double>() - 29.5, 20.0 * std::log10(r.value), 1e-4);
-      ++checked;
+      for (const std::string& model : models_of(w)) {
+        const GoalReport& r = goal_report("feedforward-gain", model);
+        EXPECT_NEAR(w["y"][0].get<double>() - 29.5, 20.0 * std::log10(r.value), 1e-4);
+        ++checked;
+      }
     }
   }
   EXPECT_EQ(checked, 6);
@@ -185,10 +223,12 @@ TEST(DesignFigures, FeedforwardWorstSampleGivesTheGoalValue) {
   int checked = 0;
   for (const Json& panel : figure(goal_id("feedforward-authority"))["panels"]) {
     for (const Json& w : series_of(panel, "worst")) {
-      const GoalReport& r = goal_report("feedforward-authority", w["group"]);
-      if (r.where.find("steady state") != std::string::npos) continue;
-      EXPECT_NEAR(std::abs(w["y"][0].get<double>()) / limit, r.value, 1e-5 * r.value) << r.where;
-      ++checked;
+      for (const std::string& model : models_of(w)) {
+        const GoalReport& r = goal_report("feedforward-authority", model);
+        if (r.where.find("steady state") != std::string::npos) continue;
+        EXPECT_NEAR(std::abs(w["y"][0].get<double>()) / limit, r.value, 1e-5 * r.value) << r.where;
+        ++checked;
+      }
     }
   }
   EXPECT_GT(checked, 0);
@@ -199,9 +239,11 @@ TEST(DesignFigures, StabilityMarksTheSlowestPole) {
   const Json& panel = figure(goal_id("stability"))["panels"][0];
   int checked = 0;
   for (const Json& w : series_of(panel, "worst")) {
-    const GoalReport& r = goal_report("stability", w["group"]);
-    EXPECT_NEAR(1.0 + (w["x"][0].get<double>() + 0.01), r.value, 1e-5) << r.where;
-    ++checked;
+    for (const std::string& model : models_of(w)) {
+      const GoalReport& r = goal_report("stability", model);
+      EXPECT_NEAR(1.0 + (w["x"][0].get<double>() + 0.01), r.value, 1e-5) << r.where;
+      ++checked;
+    }
   }
   EXPECT_EQ(checked, 3);
   // The excluded region starts at Re s = -min_decay.

@@ -72,12 +72,15 @@ TEST(SweepFigure, PerAxisThreePanelsWithTheStopAtTheHighestGoodWn) {
   EXPECT_EQ(stop["role"], "markers");
   EXPECT_EQ(stop["x"], Json({1.4}));
   EXPECT_EQ(stop["y"], Json({0.62}));
-  // The failed step is crossed on the goal panel, with what stopped it;
-  // a quoted goal name keeps its comma.
-  const Json& goal = f["panels"][2];
+  // The failed step is crossed on the panel of what stopped it (the
+  // actuator), with why; a quoted goal name keeps its comma.
   bool crossed = false;
+  for (const Json& s : f["panels"][1]["series"]) {
+    if (s["role"] == "worst") crossed = s["x"] == Json({1.6}) && s["y"] == Json({1.1}) && s["labels"][0] == "1.6 Hz: stopped by actuator";
+  }
+  const Json& goal = f["panels"][2];
   for (const Json& s : goal["series"]) {
-    if (s["role"] == "worst") crossed = s["x"] == Json({1.6}) && s["labels"][0] == "1.6 Hz: actuator";
+    EXPECT_NE(s["role"], "worst");
     if (s["name"] == "worst hard goal") {
       EXPECT_EQ(s["labels"][2], "disk-margins, roll");
     }
