@@ -123,6 +123,42 @@ Json nichols_panel(FigureContext& c, int i, const std::string& point, const std:
   return panel;
 }
 
+
+// One channel of every model as measure(h) against an upper bound (bx, by),
+// the region above it shaded out to `margin` beyond the largest value, and
+// the worst points of `reports` whose `where` names `label`, re-evaluated
+// exactly at their frequency.
+Json bounded_panel(FigureContext& c, Channels& channels, int channel, const std::vector<int>& models,
+                   const std::string& title, const std::string& y_label, const std::string& label,
+                   double (*measure)(std::complex<double>), const std::vector<double>& bx,
+                   const std::vector<double>& by, const std::string& bound_name, double margin,
+                   const std::vector<const GoalReport*>& reports) {
+  Json panel = make_panel(title, kHz, {y_label, false});
+  double top = finite_max(by, 0.0);
+  Json curves = Json::array();
+  for (int m : models) {
+    const auto& h = channels.on_grid(channel, m);
+    std::vector<double> y(h.size());
+    for (std::size_t k = 0; k < h.size(); ++k) y[k] = measure(h[k]);
+    top = std::max(top, finite_max(y, top));
+    curves.push_back(make_series(c.architecture.model_name(m), c.architecture.model_name(m), "measured",
+                                 c.grid_hz, y));
+  }
+  panel["series"].push_back(bound_region("violates", bx, by, top + margin));
+  for (auto& s : curves) panel["series"].push_back(std::move(s));
+  panel["series"].push_back(make_series(bound_name, "bound", "bound", bx, by));
+  for (const GoalReport* r : reports) {
+    if (!where_names(r->where, label) || !std::isfinite(r->frequency_hz)) continue;
+    const double v = measure(channels.at(channel, r->model, kTwoPi * r->frequency_hz));
+    panel["series"].push_back(make_point(
+        "worst", r->model_name, "worst", r->frequency_hz, v,
+        fmt::format("{} at {} Hz", value_label(*r), short_number(r->frequency_hz, 4))));
+  }
+  return panel;
+}
+
+double distance_to_half(std::complex<double> s) { return std::abs(s - 0.5); }
+
 }  // namespace
 
 Json margins_figure(FigureContext& c, int goal, const MarginsGoalConfig& config) {
@@ -147,31 +183,12 @@ Json margins_figure(FigureContext& c, int goal, const MarginsGoalConfig& config)
     const int i = c.point_index(point);
     if (i < 0) continue;
     if (disk) {
-      Json panel = make_panel(fmt::format("|S - 1/2| at {}", point), kHz, {"|S - 1/2|", false});
-      double top = 1.0 / alpha;
-      Json curves = Json::array();
-      for (int m : models) {
-        const auto& s = c.points->on_grid(i, m);
-        std::vector<double> y(s.size());
-        for (std::size_t k = 0; k < s.size(); ++k) y[k] = std::abs(s[k] - 0.5);
-        top = std::max(top, finite_max(y, top));
-        curves.push_back(make_series(c.architecture.model_name(m), c.architecture.model_name(m),
-                                     "measured", c.grid_hz, y));
-      }
       const std::vector<double> bx = {c.grid_hz.front(), c.grid_hz.back()};
       const std::vector<double> by = {1.0 / alpha, 1.0 / alpha};
-      panel["series"].push_back(bound_region("violates", bx, by, top * 1.1));
-      for (auto& s : curves) panel["series"].push_back(std::move(s));
-      panel["series"].push_back(
-          make_series(fmt::format("bound 1/alpha = {}", short_number(1.0 / alpha, 4)), "bound", "bound", bx, by));
-      for (const GoalReport* r : reports) {
-        if (!where_names(r->where, point) || !std::isfinite(r->frequency_hz)) continue;
-        const double v = std::abs(c.points->at(i, r->model, kTwoPi * r->frequency_hz) - 0.5);
-        panel["series"].push_back(make_point("worst", r->model_name, "worst", r->frequency_hz, v,
-                                             fmt::format("{} at {} Hz", value_label(*r),
-                                                         short_number(r->frequency_hz, 4))));
-      }
-      figure["panels"].push_back(std::move(panel));
+      figure["panels"].push_back(bounded_panel(
+          c, *c.points, i, models, fmt::format("|S - 1/2| at {}", point), "|S - 1/2|", point,
+          distance_to_half, bx, by, fmt::format("bound 1/alpha = {}", short_number(1.0 / alpha, 4)),
+          0.1 / alpha, reports));
     }
     figure["panels"].push_back(nichols_panel(c, i, point, models, config, alpha, reports));
   }
@@ -200,28 +217,8 @@ Json sensitivity_figure(FigureContext& c, int goal, const SensitivityGoalConfig&
   for (const std::string& point : points) {
     const int i = c.point_index(point);
     if (i < 0) continue;
-    Json panel = make_panel(fmt::format("|S| at {}", point), kHz, {"|S| (dB)", false});
-    double top = finite_max(by, 0.0);
-    Json curves = Json::array();
-    for (int m : models) {
-      const auto& s = c.points->on_grid(i, m);
-      std::vector<double> y(s.size());
-      for (std::size_t k = 0; k < s.size(); ++k) y[k] = db(s[k]);
-      top = std::max(top, finite_max(y, top));
-      curves.push_back(make_series(c.architecture.model_name(m), c.architecture.model_name(m),
-                                   "measured", c.grid_hz, y));
-    }
-    panel["series"].push_back(bound_region("violates", bx, by, top + 6.0));
-    for (auto& s : curves) panel["series"].push_back(std::move(s));
-    panel["series"].push_back(make_series("bound", "bound", "bound", bx, by));
-    for (const GoalReport* r : reports) {
-      if (!where_names(r->where, point) || !std::isfinite(r->frequency_hz)) continue;
-      const double v = db(c.points->at(i, r->model, kTwoPi * r->frequency_hz));
-      panel["series"].push_back(make_point("worst", r->model_name, "worst", r->frequency_hz, v,
-                                           fmt::format("{} at {} Hz", value_label(*r),
-                                                       short_number(r->frequency_hz, 4))));
-    }
-    figure["panels"].push_back(std::move(panel));
+    figure["panels"].push_back(bounded_panel(c, *c.points, i, models, fmt::format("|S| at {}", point),
+                                             "|S| (dB)", point, db, bx, by, "bound", 6.0, reports));
   }
   return figure;
 }
@@ -254,29 +251,10 @@ Json gain_figure(FigureContext& c, int goal, const GainGoalConfig& config) {
   const std::vector<double> by = {config.bound_db, config.bound_db};
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     const std::string label = pairs[p].first + " -> " + pairs[p].second;
-    Json panel = make_panel(label, kHz, {"|H| (dB)", false});
-    double top = config.bound_db;
-    Json curves = Json::array();
-    for (int m : models) {
-      const auto& h = channels.on_grid(static_cast<int>(p), m);
-      std::vector<double> y(h.size());
-      for (std::size_t k = 0; k < h.size(); ++k) y[k] = db(h[k]);
-      top = std::max(top, finite_max(y, top));
-      curves.push_back(make_series(c.architecture.model_name(m), c.architecture.model_name(m),
-                                   "measured", c.grid_hz, y));
-    }
-    panel["series"].push_back(bound_region("violates", bx, by, top + 6.0));
-    for (auto& s : curves) panel["series"].push_back(std::move(s));
-    panel["series"].push_back(
-        make_series(fmt::format("bound {} dB", short_number(config.bound_db, 4)), "bound", "bound", bx, by));
-    for (const GoalReport* r : reports) {
-      if (!where_names(r->where, label) || !std::isfinite(r->frequency_hz)) continue;
-      const double v = db(channels.at(static_cast<int>(p), r->model, kTwoPi * r->frequency_hz));
-      panel["series"].push_back(make_point("worst", r->model_name, "worst", r->frequency_hz, v,
-                                           fmt::format("{} at {} Hz", value_label(*r),
-                                                       short_number(r->frequency_hz, 4))));
-    }
-    figure["panels"].push_back(std::move(panel));
+    figure["panels"].push_back(bounded_panel(c, channels, static_cast<int>(p), models, label, "|H| (dB)", label,
+                                             db, bx, by,
+                                             fmt::format("bound {} dB", short_number(config.bound_db, 4)),
+                                             6.0, reports));
   }
   return figure;
 }

@@ -37,21 +37,23 @@ void BM_ReportAnalysis(benchmark::State& state) {
 }
 BENCHMARK(BM_ReportAnalysis)->Unit(benchmark::kMillisecond);
 
+// The design with its analysis and goal values, as the report starts from.
+struct Analysed {
+  Design d = reference_design();
+  ArchitectureAnalysis a = analyze_architecture(d.arch, d.options);
+  GoalEvaluation g = evaluate_spec_goals(testing::reference_spec(), d.arch,
+                                         make_spec_goals(testing::reference_spec(), d.arch));
+};
+
 void BM_ReportFigures(benchmark::State& state) {
-  const Design d = reference_design();
-  const TuningSpec& spec = testing::reference_spec();
-  const ArchitectureAnalysis a = analyze_architecture(d.arch, d.options);
-  const GoalEvaluation g = evaluate_spec_goals(spec, d.arch, make_spec_goals(spec, d.arch));
-  for (auto _ : state) benchmark::DoNotOptimize(design_figures(spec, d.arch, g, a));
+  const Analysed x;
+  for (auto _ : state) benchmark::DoNotOptimize(design_figures(testing::reference_spec(), x.d.arch, x.g, x.a));
 }
 BENCHMARK(BM_ReportFigures)->Unit(benchmark::kMillisecond);
 
 void BM_ReportPage(benchmark::State& state) {
-  const Design d = reference_design();
-  const TuningSpec& spec = testing::reference_spec();
-  const ArchitectureAnalysis a = analyze_architecture(d.arch, d.options);
-  const GoalEvaluation g = evaluate_spec_goals(spec, d.arch, make_spec_goals(spec, d.arch));
-  const nlohmann::ordered_json data = {{"figures", design_figures(spec, d.arch, g, a)}};
+  const Analysed x;
+  const nlohmann::ordered_json data = {{"figures", design_figures(testing::reference_spec(), x.d.arch, x.g, x.a)}};
   std::size_t bytes = 0;
   for (auto _ : state) bytes = report_page_html(data, "r50").size();
   state.counters["bytes"] = static_cast<double>(bytes);
