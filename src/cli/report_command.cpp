@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -165,6 +166,9 @@ Json report_header(const TuningSpec& spec, const ReportArgs& a, const GainsFile&
 }
 
 void run_report(const ReportArgs& a) {
+  if (a.json && a.output == "-") {
+    throw InputError("-o - and --json both write to stdout: give the report a file, or leave out --json");
+  }
   check_output_directory(a.output, "report");
   std::string chromium;
   if (!a.svg_dir.empty()) {
@@ -222,13 +226,15 @@ void run_report(const ReportArgs& a) {
     write_file_atomically("-", data.dump(2) + "\n");
     return;
   }
-  fmt::print("wrote {} ({:.2f} MB, {} figures){}\n", a.output, static_cast<double>(html.size()) / 1e6,
-             data["figures"].size(),
+  // The summary goes where the report does not.
+  std::FILE* summary = a.output == "-" ? stderr : stdout;
+  fmt::print(summary, "wrote {} ({:.2f} MB, {} figures){}\n", a.output == "-" ? "the report" : a.output,
+             static_cast<double>(html.size()) / 1e6, data["figures"].size(),
              svgs.empty() ? "" : fmt::format(", {} SVG in {}", svgs.size(), a.svg_dir));
-  fmt::print("soft {}, hard {} ({})\n", short_number(goals.soft, 4), short_number(goals.hard, 4),
+  fmt::print(summary, "soft {}, hard {} ({})\n", short_number(goals.soft, 4), short_number(goals.hard, 4),
              goals.feasible ? "feasible" : "INFEASIBLE");
   for (const ModelAnalysis& m : analysis.models) {
-    if (!m.stable) fmt::print("closed loop unstable on {}\n", arch.model_name(m.model));
+    if (!m.stable) fmt::print(summary, "closed loop unstable on {}\n", arch.model_name(m.model));
   }
 }
 

@@ -48,6 +48,19 @@ TEST(ReportCommand, PageCarriesAnalyzeJsonExactly) {
   EXPECT_EQ(read_text_file(again), html);
 }
 
+TEST(ReportCommand, GainsTunedFromOtherSpecContentsAreFlagged) {
+  std::string gains = read_text_file(std::string(AEROTUNE_SOURCE_DIR) + "/" + kGains);
+  const auto at = gains.find("fnv1a64:");
+  gains.replace(at, 24, "fnv1a64:0000000000000000");
+  const std::string file = write_temp_file(gains, ".yaml");
+  const CliResult r = run_cli({"report", kSpec, "--gains", file, "-o", temp_path(".html"), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto data = nlohmann::ordered_json::parse(r.out);
+  ASSERT_EQ(data["report"]["warnings"].size(), 1u);
+  EXPECT_NE(data["report"]["warnings"][0].get<std::string>().find("fnv1a64:0000000000000000 recorded"),
+            std::string::npos);
+}
+
 TEST(ReportCommand, GainsForAnotherSpecIsExitTwoAtItsLine) {
   // The reference gains with the roll axis named otherwise: another spec's file.
   std::string gains = read_text_file(std::string(AEROTUNE_SOURCE_DIR) + "/" + kGains);

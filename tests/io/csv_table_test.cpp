@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
+#include <vector>
 #include <fstream>
 #include <string>
 
@@ -50,6 +53,38 @@ TEST(CsvTable, ErrorsNameTheLineAndTheColumn) {
   EXPECT_EQ(message_of("t,value\n0,inf\n", {"t", "value"}),
             "rec.csv:2: column 'value': inf is not a finite number");
   EXPECT_EQ(message_of("\n\n", {"t"}), "rec.csv: empty file; expected a header naming t");
+}
+
+TEST(CsvTable, TextOptionalNumbersAndQuotedFields) {
+  CsvRequest request;
+  request.numbers = {"wn"};
+  request.optional_numbers = {"t90"};
+  request.text = {"goal", "ok"};
+  const CsvTable t = parse_csv_columns(
+      "ok,goal,wn,t90\ntrue,\"disk, \"\"roll\"\"\",1.5,inf\nfalse,plain,2,\n false , g ,3,nan\n", "s.csv", request);
+  ASSERT_EQ(t.rows(), 3);
+  EXPECT_EQ(t.columns[0](2), 3.0);
+  EXPECT_EQ(t.columns[1](0), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(t.columns[1](1)));  // "" is missing, not 0
+  EXPECT_TRUE(std::isnan(t.columns[1](2)));
+  ASSERT_EQ(t.text.size(), 2u);
+  EXPECT_EQ(t.text[0], (std::vector<std::string>{"disk, \"roll\"", "plain", "g"}));
+  EXPECT_EQ(t.text[1], (std::vector<std::string>{"true", "false", "false"}));
+  // A finite column still refuses what an optional one takes.
+  request.numbers = {"t90"};
+  request.optional_numbers = {};
+  request.text = {};
+  EXPECT_THROW(parse_csv_columns("t90\n\n1\ninf\n", "s.csv", request), InputError);
+  // A missing text column is named like any other.
+  request.text = {"stopped_by"};
+  try {
+    parse_csv_columns("t90,stopped\n1,x\n", "s.csv", request);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.csv:1: header has no column 'stopped_by' (did you mean 'stopped'?)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(CsvTable, CommandTable) {

@@ -2,6 +2,8 @@
 // architectures, the expansion round trip, and gains files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -159,7 +161,13 @@ TEST(GainsFile, RoundTripsExactlyAndAppliesAllOrNothing) {
   GainsFile typo = back;
   typo.parameters[1].first = "roll.KI";
   std::string msg = error_of([&] { apply_gains(typo, "g.yaml", untouched); });
-  EXPECT_NE(msg.find("g.yaml: parameters.roll.KI: the spec has no parameter 'roll.KI' (did you mean 'roll.kI'?)"),
+  // At the line the entry was read from: the second parameter's, in the text.
+  const std::string text = format_gains_file(g);
+  const auto entry = text.find("\n  " + g.parameters[1].first + ":");
+  const int line = 2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(entry), '\n'));
+  EXPECT_EQ(back.parameter_lines.at(1), line);
+  EXPECT_NE(msg.find("g.yaml:" + std::to_string(line) +
+                     ": parameters.roll.KI: the spec has no parameter 'roll.KI' (did you mean 'roll.kI'?)"),
             std::string::npos)
       << msg;
   GainsFile missing = back;
