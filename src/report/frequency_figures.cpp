@@ -283,18 +283,23 @@ Json loop_figure(FigureContext& c, const std::string& point) {
     magnitude["series"].push_back(make_series(model, model, "measured", c.grid_hz, gain));
     phase["series"].push_back(make_series(model, model, "measured", c.grid_hz, ph));
     const ClassicalMargins& cm = la.margins.classical;
+    // Every crossover is marked (hover for its margin); the ones analyze
+    // reports as the loop's gain and phase margin are labelled.
     for (const PhaseCrossover& p : cm.phase_crossovers) {
       const double f = p.frequency_rad_s / kTwoPi;
-      magnitude["series"].push_back(make_point(
+      Json m = make_point(
           "gain margin", model, "markers", f, db(p.loop),
-          fmt::format("{}: GM {} dB at {} Hz", model, short_number(p.gain_margin_db, 4), short_number(f, 4))));
+          fmt::format("{}: GM {} dB at {} Hz", model, short_number(p.gain_margin_db, 4), short_number(f, 4)));
+      m["show_label"] = p.frequency_rad_s == cm.gain_margin_rad_s;
+      magnitude["series"].push_back(std::move(m));
     }
     for (const GainCrossover& g : cm.gain_crossovers) {
       const double f = g.frequency_rad_s / kTwoPi;
-      phase["series"].push_back(make_point(
-          "phase margin", model, "markers", f, phase_near(g.loop, interpolate(c.grid_hz, ph, f)),
-          fmt::format("{}: PM {} deg at {} Hz", model, short_number(g.phase_margin_deg, 4),
-                      short_number(f, 4))));
+      Json m = make_point("phase margin", model, "markers", f, phase_near(g.loop, interpolate(c.grid_hz, ph, f)),
+                          fmt::format("{}: PM {} deg at {} Hz", model, short_number(g.phase_margin_deg, 4),
+                                      short_number(f, 4)));
+      m["show_label"] = g.frequency_rad_s == cm.phase_margin_rad_s;
+      phase["series"].push_back(std::move(m));
     }
     for (const ModelAnalysis& ma : c.analysis.models) {
       if (ma.model == la.model && !ma.stable) {

@@ -234,7 +234,7 @@
             Object.assign(t, { mode: 'lines', fill: 'toself', fillcolor: 'rgba(120,120,120,0.25)', line: { width: 0 }, hoverinfo: 'skip' });
             break;
           case 'markers':
-            Object.assign(t, { mode: 'markers', marker: { color: colour, size: 8, symbol: 'circle-open', line: { width: 2 } }, hovertext: s.labels, hoverinfo: 'text' });
+            Object.assign(t, { mode: s.show_label ? 'markers+text' : 'markers', marker: { color: colour, size: 8, symbol: 'circle-open', line: { width: 2 } }, text: s.labels, textposition: 'top right', textfont: { size: 10, color: colour }, hovertext: s.labels, hoverinfo: 'text' });
             if (s.group === 'stop') Object.assign(t, { mode: 'markers+text', text: s.labels, textposition: 'top center', marker: { color: '#2a2', size: 12, symbol: 'star' } });
             legend = s.group === 'stop' && legend;
             break;

@@ -279,6 +279,27 @@ TEST(DesignFigures, BodeMarkersAreTheAnalysisCrossovers) {
       EXPECT_NEAR(std::remainder(marked - (-180.0 + g.phase_margin_deg), 360.0), 0.0, 1e-3);
     }
   }
+  // Per model, the one crossover labelled on the plot is the one analyze
+  // reports as the loop's gain (phase) margin.
+  i = j = 0;
+  for (const LoopAnalysis& la : rr.analysis.loops) {
+    if (la.point != "dlat") continue;
+    const ClassicalMargins& cm = la.margins.classical;
+    int gm_labels = 0, pm_labels = 0;
+    for (std::size_t k = 0; k < cm.phase_crossovers.size(); ++k, ++i) {
+      if (!gm_markers[i]["show_label"].get<bool>()) continue;
+      ++gm_labels;
+      EXPECT_NEAR(gm_markers[i]["x"][0].get<double>(), cm.gain_margin_rad_s / kTwoPi, 1e-5 * cm.gain_margin_rad_s);
+      EXPECT_NEAR(gm_markers[i]["y"][0].get<double>(), -cm.gain_margin_db, 1e-4);
+    }
+    for (std::size_t k = 0; k < cm.gain_crossovers.size(); ++k, ++j) {
+      if (!pm_markers[j]["show_label"].get<bool>()) continue;
+      ++pm_labels;
+      EXPECT_NEAR(pm_markers[j]["x"][0].get<double>(), cm.phase_margin_rad_s / kTwoPi, 1e-5 * cm.phase_margin_rad_s);
+    }
+    EXPECT_EQ(gm_labels, std::isnan(cm.gain_margin_rad_s) ? 0 : 1) << la.model;
+    EXPECT_EQ(pm_labels, std::isnan(cm.phase_margin_rad_s) ? 0 : 1) << la.model;
+  }
 }
 
 }  // namespace
