@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <sstream>
 #include <string>
 
 #include "aerotune/core/constants.hpp"
+#include "aerotune/goals/poles_goal.hpp"
 #include "aerotune/lti/margins.hpp"
 #include "support/reference_problem.hpp"
 
@@ -248,6 +250,60 @@ TEST(DesignFigures, StabilityMarksTheSlowestPole) {
   EXPECT_EQ(checked, 3);
   // The excluded region starts at Re s = -min_decay.
   EXPECT_DOUBLE_EQ(series_of(panel, "violation").at(0)["x"][0].get<double>(), -0.01);
+}
+
+TEST(DesignFigures, PolesFigureMarksTheWorstPoleAndDrawsEveryBound) {
+  // The reference design with a poles goal added: the worst pole marked
+  // gives the goal's value by the goal's formulas (goals/poles_goal.hpp),
+  // and the shaded regions are the bounds' loci.
+  TuningSpec spec = reference_spec();
+  PolesGoalConfig poles;
+  poles.common.name = "poles";
+  poles.min_decay = 0.5;
+  poles.min_damping = 0.4;
+  poles.max_frequency_rad_s = 60.0;
+  poles.decay_scale = 2.0;
+  spec.goals.push_back(poles);
+  const ReferenceReport& rr = reference_report();
+  const GoalEvaluation goals = evaluate_spec_goals(spec, rr.arch, make_spec_goals(spec, rr.arch));
+  const Json figures = design_figures(spec, rr.arch, goals, rr.analysis);
+  const int goal = static_cast<int>(spec.goals.size()) - 1;
+  const Json& figure = figures.at(static_cast<std::size_t>(goal));
+  ASSERT_EQ(figure["id"], "goal-" + std::to_string(goal));
+  const Json& panel = figure["panels"].at(0);
+
+  int checked = 0;
+  for (const Json& w : series_of(panel, "worst")) {
+    const double re = w["x"][0].get<double>(), im = w["y"][0].get<double>();
+    const double wn = std::hypot(re, im);
+    const double value = std::max({1.0 + (re + 0.5) / 2.0, 1.0 + (0.4 - (-re / wn)), wn / 60.0});
+    for (const std::string& model : models_of(w)) {
+      for (const GoalReport& r : goals.goals) {
+        if (r.goal != goal || r.model_name != model) continue;
+        EXPECT_NEAR(value, r.value, 1e-4 * std::abs(r.value)) << model;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 3);  // one per model
+
+  const std::vector<Json> regions = series_of(panel, "violation");
+  ASSERT_EQ(regions.size(), 2u);
+  // Decay: the band right of Re s = -min_decay.
+  EXPECT_DOUBLE_EQ(regions[0]["x"][0].get<double>(), -0.5);
+  // Damping: a sector from the origin whose edges have zeta = min_damping.
+  const Json& sector = regions[1];
+  ASSERT_GT(sector["x"].size(), 3u);
+  EXPECT_EQ(sector["x"][0].get<double>(), 0.0);
+  for (std::size_t k : {std::size_t{1}, sector["x"].size() - 2}) {
+    const double x = sector["x"][k].get<double>(), y = sector["y"][k].get<double>();
+    EXPECT_NEAR(-x / std::hypot(x, y), 0.4, 1e-5) << k;  // zeta = -Re s / |s|
+  }
+  // Frequency: the circle |s| = max_frequency.
+  const Json circle = series_of(panel, "bound").at(0);
+  for (std::size_t k = 0; k < circle["x"].size(); ++k) {
+    EXPECT_NEAR(std::hypot(circle["x"][k].get<double>(), circle["y"][k].get<double>()), 60.0, 1e-3) << k;
+  }
 }
 
 TEST(DesignFigures, BodeMarkersAreTheAnalysisCrossovers) {
