@@ -46,21 +46,22 @@ std::string attribute(const std::string& tag, const std::string& name) {
 }
 
 std::string html_unescape(const std::string& s) {
+  static const std::pair<const char*, char> kEntities[] = {
+      {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&#39;", '\''}};
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '&') {
-      for (const auto& [entity, c] : {std::pair<const char*, char>{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'},
-                                      {"&quot;", '"'}, {"&#39;", '\''}}) {
+    char c = s[i];
+    if (c == '&') {
+      for (const auto& [entity, value] : kEntities) {
         const std::string e(entity);
         if (s.compare(i, e.size(), e) == 0) {
-          out += c;
+          c = value;
           i += e.size() - 1;
-          goto next;
+          break;
         }
       }
     }
-    out += s[i];
-  next:;
+    out += c;
   }
   return out;
 }
