@@ -46,6 +46,13 @@ TEST(ReportPage, SvgFiguresReadBackFromTheDom) {
 TEST(ReportPage, AnUnfinishedOrFailedExportIsAnError) {
   EXPECT_THROW(extract_svg_figures("<html></html>"), NumericalError);
   EXPECT_THROW(extract_svg_figures("<div id=\"aerotune-svg-status\" data-error=\"boom\"></div>"), NumericalError);
+  // The page's error text comes back unescaped, each entity once.
+  try {
+    extract_svg_figures("<div id=\"aerotune-svg-status\" data-error=\"x &lt;y&gt; &quot;z&quot; &#39;w&#39; &amp;amp;\"></div>");
+    ADD_FAILURE() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_EQ(std::string(e.what()), "report: the page failed to make SVG: x <y> \"z\" 'w' &amp;");
+  }
   // Fewer figures than the page drew.
   EXPECT_THROW(extract_svg_figures("<div id=\"aerotune-svg-status\" data-count=\"3\" data-done=\"true\"></div>"),
                NumericalError);
