@@ -1,12 +1,25 @@
 // `aerotune report` of the reference design, stage by stage: the analysis
 // and goal evaluation it shares with `analyze`, the figures' data
 // (design_figures), and the page (report_page_html with the JSON dump).
-// The figure of merit is the whole, against the one second.
+// The figure of merit is the whole command, BM_ReportCommand: the aerotune
+// executable run as a user runs it (start-up, spec and models read, the
+// page written atomically), against the one second.
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
 
 #include "aerotune/report/design_figures.hpp"
 #include "aerotune/report/report_page.hpp"
 #include "support/reference_problem.hpp"
+
+extern char** environ;
 
 namespace aerotune {
 namespace {
@@ -59,6 +72,35 @@ void BM_ReportPage(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_ReportPage)->Unit(benchmark::kMillisecond);
+
+// `aerotune report` of the reference design, the whole process, in the
+// source directory as the README runs it. Counter: `bytes` of the page.
+void BM_ReportCommand(benchmark::State& state) {
+  const std::string out = std::string(P_tmpdir) + "/aerotune-bench-report-" + std::to_string(::getpid()) + ".html";
+  std::vector<std::string> argv = {AEROTUNE_EXE, "report", "specs/r50-inner-loop.yaml", "--gains",
+                                   "tests/fixtures/tune/r50.gains.yaml", "-o", out};
+  std::vector<char*> args;
+  for (std::string& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  if (::chdir(AEROTUNE_SOURCE_DIR) != 0) state.SkipWithError("cannot enter the source directory");
+  for (auto _ : state) {
+    pid_t pid = 0;
+    int status = 0;
+    if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) != 0 ||
+        ::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      state.SkipWithError("aerotune report failed");
+      break;
+    }
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  struct stat st {};
+  if (::stat(out.c_str(), &st) == 0) state.counters["bytes"] = static_cast<double>(st.st_size);
+  std::remove(out.c_str());
+}
+BENCHMARK(BM_ReportCommand)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace aerotune
