@@ -234,7 +234,7 @@
             Object.assign(t, { mode: 'lines', fill: 'toself', fillcolor: 'rgba(120,120,120,0.25)', line: { width: 0 }, hoverinfo: 'skip' });
             break;
           case 'markers':
-            Object.assign(t, { mode: s.show_label ? 'markers+text' : 'markers', marker: { color: colour, size: 8, symbol: 'circle-open', line: { width: 2 } }, text: s.labels, textposition: 'top right', textfont: { size: 10, color: colour }, hovertext: s.labels, hoverinfo: 'text' });
+            Object.assign(t, { mode: 'markers', marker: { color: colour, size: 8, symbol: 'circle-open', line: { width: 2 } }, hovertext: s.labels, hoverinfo: 'text' });
             if (s.group === 'stop') Object.assign(t, { mode: 'markers+text', text: s.labels, textposition: 'top center', marker: { color: '#2a2', size: 12, symbol: 'star' } });
             legend = s.group === 'stop' && legend;
             break;
@@ -290,6 +290,35 @@
       if (panel.x_range) lay[xa].range = panel.x_range;
       if (panel.y_range) lay[ya].range = panel.y_range;
       lay.annotations.push({ text: '<b>' + panel.title + '</b>', xref: 'paper', yref: 'paper', x: (x0 + x1) / 2, y: y1, xanchor: 'center', yanchor: 'bottom', showarrow: false, font: { size: 12 } });
+      // Labelled markers (a loop's margins, as analyze reports them): one
+      // line per model, in its colour, stacked in the panel's corner that
+      // the curves leave most empty, so that they stay apart however close
+      // the models' crossovers lie (the markers carry the same on hover).
+      const labelled = panel.series.filter((s) => s.show_label);
+      if (labelled.length) {
+        const lx = (v) => (panel.x.log ? Math.log10(v) : v), ly = (v) => (panel.y.log ? Math.log10(v) : v);
+        const pts = [];
+        for (const s of panel.series) {
+          if (s.role !== 'measured') continue;
+          s.x.forEach((v, k) => { if (v !== null && s.y[k] !== null && (!panel.x.log || v > 0)) pts.push([lx(v), ly(s.y[k])]); });
+        }
+        const ext = (k) => [Math.min(...pts.map((p) => p[k])), Math.max(...pts.map((p) => p[k]))];
+        const [xmin, xmax] = ext(0), [ymin, ymax] = ext(1);
+        const corners = [[1, 1], [0, 1], [1, 0], [0, 0]];  // [right?, top?], first the top right
+        const crowd = ([r, t]) => pts.filter(([x, y]) => {
+          const u = (x - xmin) / (xmax - xmin || 1), v = (y - ymin) / (ymax - ymin || 1);
+          return (r ? u > 0.55 : u < 0.45) && (t ? v > 0.7 : v < 0.3);
+        }).length;
+        const [r, t] = corners.reduce((best, c) => (crowd(c) < crowd(best) ? c : best));
+        labelled.forEach((s, k) => {
+          lay.annotations.push({
+            text: s.labels[0], xref: axisName('x', i) + ' domain', yref: axisName('y', i) + ' domain',
+            x: r ? 0.99 : 0.01, y: t ? 0.98 : 0.02, xanchor: r ? 'right' : 'left', yanchor: t ? 'top' : 'bottom',
+            yshift: (t ? -1 : 1) * 15 * (t ? k : labelled.length - 1 - k), showarrow: false,
+            font: { size: 10, color: colourOf(s.group) }, bgcolor: 'rgba(255,255,255,0.85)',
+          });
+        });
+      }
     });
     return lay;
   }

@@ -149,6 +149,21 @@ async function openReport(browser, name, gains, extra) {
   for (const p of expected.loops.map((l) => 'loop-' + l.point)) {
     check(byId[p] && byId[p].lines > 0, `${name}: Bode plot ${p} is drawn`);
   }
+  // The margins written out on each Bode plot are analyze's, to the digits shown.
+  const notes = await page.$$eval('div.plot', (divs) => Object.fromEntries(divs.map((d) => [d.dataset.figure,
+    [...d.querySelectorAll('.annotation-text')].map((t) => t.textContent)])));
+  let margins = 0;
+  const missing = [];
+  for (const l of expected.loops) {
+    const texts = notes['loop-' + l.point] || [];
+    for (const [tag, value, hz] of [['GM', l.gain_margin_db, l.gm_crossover_hz], ['PM', l.phase_margin_deg, l.pm_crossover_hz]]) {
+      if (value === null) continue;
+      margins += 1;
+      const want = `${l.model}: ${tag} ${Number(value.toPrecision(4))} ${tag === 'GM' ? 'dB' : 'deg'} at ${Number(hz.toPrecision(4))} Hz`;
+      if (!texts.includes(want)) missing.push(`${l.point}: "${want}" not in ${JSON.stringify(texts)}`);
+    }
+  }
+  check(margins > 0 && missing.length === 0, `${name}: ${margins} margins written on the Bode plots equal analyze's (${missing.slice(0, 3).join('; ')})`);
   await page.screenshot({ path: path.join(out, name + '.png'), fullPage: false });
   await page.locator('#goal-0').screenshot({ path: path.join(out, name + '-goal-0.png') });
   await context.close();
