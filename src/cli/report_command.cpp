@@ -172,12 +172,15 @@ void run_report(const ReportArgs& a) {
   check_output_directory(a.output, "report");
   std::string chromium;
   if (!a.svg_dir.empty()) {
-    const fs::path parent = fs::path(a.svg_dir).parent_path();
-    if (!parent.empty() && !fs::is_directory(parent)) {
-      throw InputError(fmt::format("--svg-dir {}: directory {} does not exist", a.svg_dir, parent.string()));
-    }
-    if (fs::exists(a.svg_dir) && !fs::is_directory(a.svg_dir)) {
+    // An existing directory must take new files; a new one is made in an
+    // existing directory.
+    std::error_code ec;
+    if (fs::is_directory(a.svg_dir, ec)) {
+      check_output_directory((fs::path(a.svg_dir) / "figure.svg").string(), "SVG figures");
+    } else if (fs::exists(a.svg_dir, ec)) {
       throw InputError(fmt::format("--svg-dir {}: not a directory", a.svg_dir));
+    } else {
+      check_output_directory(a.svg_dir, "SVG figures' directory");
     }
     chromium = find_chromium();
     if (chromium.empty()) {
@@ -217,13 +220,22 @@ void run_report(const ReportArgs& a) {
 
   std::vector<SvgFigure> svgs;
   if (!chromium.empty()) svgs = render_svg(chromium, html);
-  write_file_atomically(a.output, html);
-  if (!a.svg_dir.empty()) {
-    fs::create_directories(a.svg_dir);
-    for (const SvgFigure& s : svgs) write_file_atomically((fs::path(a.svg_dir) / (s.id + ".svg")).string(), s.svg);
+  // The page and its SVG figures as one set: all of them, or none changed.
+  std::vector<std::pair<std::string, std::string>> files = {{a.output, html}};
+  for (const SvgFigure& s : svgs) files.emplace_back((fs::path(a.svg_dir) / (s.id + ".svg")).string(), s.svg);
+  std::error_code ec;
+  const bool made_svg_dir = !a.svg_dir.empty() && fs::create_directory(a.svg_dir, ec);
+  if (!a.svg_dir.empty() && !fs::is_directory(a.svg_dir, ec)) {
+    throw OutputError(fmt::format("--svg-dir {}: cannot create the directory: {}", a.svg_dir, ec.message()));
+  }
+  try {
+    write_files_atomically(files);
+  } catch (...) {
+    if (made_svg_dir) fs::remove(a.svg_dir, ec);
+    throw;
   }
   if (a.json) {
-    write_file_atomically("-", data.dump(2) + "\n");
+    write_to_stdout(data.dump(2) + "\n");
     return;
   }
   // The summary goes where the report does not.

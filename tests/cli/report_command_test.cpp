@@ -109,6 +109,25 @@ TEST(ReportCommand, SweepWithAMissingColumnIsExitTwoAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(ReportCommand, UnwritableOutputsAreExitTwoBeforeAnyWork) {
+  // Checked before the analysis, and before looking for a browser.
+  ::setenv("AEROTUNE_CHROMIUM", "/nonexistent/chromium", 1);
+  const std::string out = temp_path(".html");
+  const std::string missing = temp_path("-dir") + "/svg";
+  CliResult r = run_cli({"report", kSpec, "--gains", kGains, "-o", out, "--svg-dir", missing});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(missing + ": cannot write the SVG figures' directory: directory"), std::string::npos) << r.err;
+  const std::string file = write_temp_file("not a directory", ".txt");
+  r = run_cli({"report", kSpec, "--gains", kGains, "-o", out, "--svg-dir", file});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--svg-dir " + file + ": not a directory"), std::string::npos) << r.err;
+  ::unsetenv("AEROTUNE_CHROMIUM");
+  r = run_cli({"report", kSpec, "--gains", kGains, "-o", temp_path("-none") + "/report.html"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot write the report: directory"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(ReportCommand, SvgDirWithoutABrowserIsExitOneAndWritesNothing) {
   const std::string out = temp_path(".html");
   const std::string dir = temp_path("-svg");
