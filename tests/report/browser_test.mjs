@@ -124,7 +124,9 @@ async function openReport(browser, name, gains, extra) {
       wrong.push(`${c.path}: shows ${c.text}, analyze has ${v}`);
     }
   }
-  check(shown > 100 && wrong.length === 0, `${name}: ${shown} shown numbers equal analyze's (${wrong.slice(0, 5).join('; ')})`);
+  // A stable design shows every margin; an unstable one's margins are null.
+  const stable = expected.loops.some((l) => l.gain_margin_db !== null);
+  check(shown > (stable ? 100 : 0) && wrong.length === 0, `${name}: ${shown} shown numbers equal analyze's (${wrong.slice(0, 5).join('; ')})`);
 
   // Every figure the goal table links to is present and drawn.
   const links = await page.$$eval('a.figure-link', (as) => as.map((a) => a.dataset.figure));
@@ -163,7 +165,11 @@ async function openReport(browser, name, gains, extra) {
       if (!texts.includes(want)) missing.push(`${l.point}: "${want}" not in ${JSON.stringify(texts)}`);
     }
   }
-  check(margins > 0 && missing.length === 0, `${name}: ${margins} margins written on the Bode plots equal analyze's (${missing.slice(0, 3).join('; ')})`);
+  // And none written that analyze does not report (an unstable loop has none).
+  const written = Object.entries(notes).filter(([id]) => id.startsWith('loop-'))
+    .flatMap(([, texts]) => texts).filter((t) => / (GM|PM) /.test(t)).length;
+  check((margins > 0 || !stable) && missing.length === 0 && written === margins,
+    `${name}: ${margins} margins written on the Bode plots equal analyze's, ${written} written (${missing.slice(0, 3).join('; ')})`);
   await page.screenshot({ path: path.join(out, name + '.png'), fullPage: false });
   await page.locator('#goal-0').screenshot({ path: path.join(out, name + '-goal-0.png') });
   await context.close();
