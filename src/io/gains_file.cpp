@@ -219,8 +219,11 @@ GainsFile gains_from_architecture(const Architecture& arch) {
     for (const auto& inst : d.blocks) {
       if (inst.block->name() != loop.command_filter) continue;
       const Block& cf = *inst.block;
-      g.command_filters.push_back({loop.name, cf.parameters()[cf.parameter_index("wn")].value,
-                                   cf.parameters()[cf.parameter_index("zeta")].value});
+      CommandFilterRecord record;
+      record.axis = loop.name;
+      record.wn_hz = cf.parameters()[cf.parameter_index("wn")].value;
+      record.zeta = cf.parameters()[cf.parameter_index("zeta")].value;
+      g.command_filters.push_back(record);
     }
   }
   return g;
