@@ -30,6 +30,10 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# kissfft (libkissfft-dev): ident uses its header-only C++ template in
+# double precision, so only the package's include directory is needed.
+find_package(kissfft CONFIG REQUIRED COMPONENTS SHARED)
+get_target_property(KISSFFT_INCLUDE_DIRS kissfft::kissfft-float INTERFACE_INCLUDE_DIRECTORIES)
 
 include(cmake/AerotuneModule.cmake)
 
@@ -44,6 +48,7 @@ aerotune_module(tune DEPS aerotune_goals NLopt::nlopt PkgConfig::IPOPT Threads::
 aerotune_module(io DEPS aerotune_architecture yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
 aerotune_module(problem DEPS aerotune_io aerotune_goals aerotune_tune fmt::fmt)
 aerotune_module(ident DEPS aerotune_lti fmt::fmt)
+target_include_directories(aerotune_ident SYSTEM PRIVATE ${KISSFFT_INCLUDE_DIRS})
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
 aerotune_module(export DEPS aerotune_sim aerotune_problem fmt::fmt)

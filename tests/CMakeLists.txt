@@ -8,7 +8,7 @@ aerotune_test(problem DEPS aerotune_problem)
 aerotune_test(blocks DEPS aerotune_blocks)
 aerotune_test(architecture DEPS aerotune_architecture aerotune_problem)
 aerotune_test(goals DEPS aerotune_goals aerotune_problem)
-aerotune_test(ident DEPS aerotune_ident aerotune_problem)  # spec: the R-50 loop built from the reference spec
+aerotune_test(ident DEPS aerotune_ident aerotune_problem aerotune_sim)  # spec and sim: the R-50 loops of the reference spec
 aerotune_test(sim DEPS aerotune_sim aerotune_problem)
 aerotune_test(export DEPS aerotune_export aerotune_problem)
 if(TARGET test_export)
