@@ -28,5 +28,9 @@ void register_sweep_command(CLI::App& app);
 void register_simulate_command(CLI::App& app);
 // aerotune report (src/cli/report_command.cpp).
 void register_report_command(CLI::App& app);
+// aerotune excite (src/cli/excite_command.cpp).
+void register_excite_command(CLI::App& app);
+// aerotune frf (src/cli/frf_command.cpp).
+void register_frf_command(CLI::App& app);
 
 }  // namespace aerotune::cli

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   aerotune::cli::register_sweep_command(app);
   aerotune::cli::register_simulate_command(app);
   aerotune::cli::register_report_command(app);
+  aerotune::cli::register_excite_command(app);
+  aerotune::cli::register_frf_command(app);
 
   try {
     app.parse(argc, argv);
