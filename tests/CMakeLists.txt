@@ -25,7 +25,7 @@ add_test(NAME ReportInBrowser
          COMMAND ${AEROTUNE_NODE} ${PROJECT_SOURCE_DIR}/tests/report/browser_test.mjs
                  --aerotune $<TARGET_FILE:aerotune> --out ${PROJECT_BINARY_DIR}/report-test)
 set_tests_properties(ReportInBrowser PROPERTIES TIMEOUT 300)
-aerotune_test(cli DEPS aerotune_problem aerotune_ident nlohmann_json::nlohmann_json)
+aerotune_test(cli DEPS aerotune_problem aerotune_ident aerotune_sim nlohmann_json::nlohmann_json)
 if(TARGET test_cli)
   add_dependencies(test_cli aerotune)
   target_compile_definitions(test_cli PRIVATE AEROTUNE_EXE="$<TARGET_FILE:aerotune>")

@@ -2,7 +2,7 @@
 //   --axis AXIS (--amplitude-deg A | --amplitude X | --csv-command FILE)
 //   [--model NAME] [--step-s T] [--start-s S] [--duration S]
 //   [--points-per-sample P] [--rate-limit R | NAME=R,...] [--rtol R] [--atol A]
-//   [-o run.csv] [--json]
+//   [--excitation signals.csv] [-o run.csv] [--json]
 // Flies a manoeuvre in the hybrid (CVODE + discrete controller) simulation
 // and writes the run as CSV and/or its metrics as JSON. Everything is checked
 // and simulated before the first byte is written, so bad input writes nothing.
@@ -22,6 +22,7 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/blocks/plant.hpp"
 #include "aerotune/core/error.hpp"
+#include "aerotune/sim/actuator_excitation.hpp"
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/io/csv_table.hpp"
@@ -48,6 +49,7 @@ struct SimulateArgs {
   double step_s = 1.0;
   double start_s = 1.0;
   std::string csv_command;
+  std::string excitation;
   std::string model;
   double duration = 0.0;
   int points_per_sample = 10;
@@ -139,6 +141,8 @@ Manoeuvre manoeuvre_from_args(const SimulateArgs& a, const std::string& axis,
     m.amplitude = unit == "rad" ? *a.amplitude_deg * kDegToRad : *a.amplitude_deg;
   } else if (a.amplitude) {
     m.amplitude = *a.amplitude;
+  } else if (!a.excitation.empty()) {
+    m.amplitude = 0.0;  // an identification flight: the excitation alone
   } else {
     throw InputError(fmt::format(
         "--manoeuvre {} needs an amplitude: --amplitude-deg A (angle axes) or --amplitude X "
@@ -147,6 +151,67 @@ Manoeuvre manoeuvre_from_args(const SimulateArgs& a, const std::string& axis,
   }
   if (!std::isfinite(m.amplitude)) throw InputError("the amplitude must be finite");
   return m;
+}
+
+// --excitation FILE: the signals of `aerotune excite` (a time column `t`
+// and one column per signal), each named after the actuator it is added to
+// (`dlat`, or `dlat_sid` as a flight computer names its delta_SID). Each
+// becomes the input <actuator>_sid of the flown diagram, added to the
+// actuator's command before its saturation, sampled linearly at the
+// controller's samples and zero outside the table.
+struct ExcitationInputs {
+  std::vector<std::pair<std::string, std::string>> injections;  // (actuator, input)
+  std::vector<std::pair<std::string, std::vector<double>>> values;
+  double end_s = 0.0;
+};
+
+ExcitationInputs read_excitation(const std::string& path, const Diagram& d) {
+  ExcitationInputs out;
+  if (path.empty()) return out;
+  const CsvTable head = read_csv_table(path, {"t"}, "t");
+  std::vector<std::string> names = {"t"};
+  for (const CsvColumn& c : head.header) {
+    if (c.name == "t") continue;
+    const std::string actuator =
+        c.name.size() > 4 && c.name.compare(c.name.size() - 4, 4, "_sid") == 0
+            ? c.name.substr(0, c.name.size() - 4)
+            : c.name;
+    if (std::find(d.plant_inputs.begin(), d.plant_inputs.end(), actuator) == d.plant_inputs.end()) {
+      throw InputError(fmt::format(
+          "{}:{}: column '{}': no actuator '{}' to add it to{} (name a column after the "
+          "actuator, e.g. dlat or dlat_sid)",
+          path, head.header_line, c.name, actuator, did_you_mean(actuator, d.plant_inputs)));
+    }
+    for (const auto& [other, input] : out.injections) {
+      if (other == actuator) {
+        throw InputError(fmt::format("{}:{}: two columns excite actuator '{}'", path,
+                                     head.header_line, actuator));
+      }
+    }
+    out.injections.emplace_back(actuator, actuator + "_sid");
+    names.push_back(c.name);
+  }
+  if (out.injections.empty()) {
+    throw InputError(fmt::format("{}:{}: no signal columns beside 't'", path, head.header_line));
+  }
+  const CsvTable table = read_csv_table(path, names, "t");
+  const Eigen::VectorXd& t = table.columns[0];
+  out.end_s = t(t.size() - 1);
+  const int samples = static_cast<int>(std::floor(out.end_s / d.sample_time + 1e-9)) + 1;
+  for (std::size_t s = 0; s < out.injections.size(); ++s) {
+    const Eigen::VectorXd& v = table.columns[s + 1];
+    std::vector<double> at_samples(static_cast<std::size_t>(samples), 0.0);
+    Eigen::Index j = 0;
+    for (int k = 0; k < samples; ++k) {
+      const double tk = k * d.sample_time;
+      if (tk < t(0)) continue;
+      while (j + 1 < t.size() && t(j + 1) <= tk) ++j;
+      at_samples[static_cast<std::size_t>(k)] =
+          j + 1 < t.size() ? v(j) + (v(j + 1) - v(j)) * (tk - t(j)) / (t(j + 1) - t(j)) : v(j);
+    }
+    out.values.emplace_back(out.injections[s].second, std::move(at_samples));
+  }
+  return out;
 }
 
 // --rate-limit R (every actuator) or NAME=R,... (the others unlimited);
@@ -406,8 +471,13 @@ void run_simulate(const SimulateArgs& a) {
     for (const SpecModel& m : spec.models) models.push_back(m.model.system);
     arch = with_continuous_plants(arch, models);
   }
+  const ExcitationInputs excitation = read_excitation(a.excitation, arch.diagram());
+  if (!excitation.injections.empty()) arch = with_actuator_excitations(arch, excitation.injections);
   const Diagram& d = arch.diagram();
-  const AxisSpec& loop = find_axis(d, a.axis);
+  if (a.axis.empty() && excitation.injections.empty()) {
+    throw InputError("--axis is required (the axis to manoeuvre)");
+  }
+  const AxisSpec& loop = a.axis.empty() ? d.axes.at(0) : find_axis(d, a.axis);
   const int model = find_model(arch, a.model);
   const std::map<std::string, std::string> units = signal_units(arch, model);
   const Manoeuvre man = manoeuvre_from_args(a, loop.name, unit_of(units, loop.controlled));
@@ -421,6 +491,11 @@ void run_simulate(const SimulateArgs& a) {
     throw InputError(fmt::format("--duration {}: must be a finite time >= 0 s", a.duration));
   }
   options.simulation.duration = a.duration;  // 0: manoeuvre end + settle time
+  options.added_inputs = excitation.values;
+  if (a.duration == 0.0 && !excitation.injections.empty()) {
+    options.simulation.duration =
+        std::max(manoeuvre_end_time(man), excitation.end_s) + options.settle_time_s;
+  }
   const ManoeuvreRun run = simulate_manoeuvre(arch, model, loop.name, man, options);
 
   // Everything is computed; now write.
@@ -443,8 +518,9 @@ void register_simulate_command(CLI::App& app) {
   cmd->add_option("SPEC", a->spec, "Tuning spec (YAML)")->required();
   cmd->add_option("--gains", a->gains, "Gains file (default: the spec's start values)");
   cmd->add_option("--manoeuvre", a->manoeuvre, "step, doublet, 3211 or csv (default step)");
-  cmd->add_option("--axis", a->axis, "The axis (loop) to manoeuvre: roll, pitch, yaw, heave")
-      ->required();
+  cmd->add_option("--axis", a->axis,
+                  "The axis (loop) to manoeuvre: roll, pitch, yaw, heave (with --excitation "
+                  "alone: none needed)");
   cmd->add_option("--amplitude-deg", a->amplitude_deg,
                   "Amplitude in degrees (angle axes; converted to the plant's radians)");
   cmd->add_option("--amplitude", a->amplitude,
@@ -453,6 +529,9 @@ void register_simulate_command(CLI::App& app) {
   cmd->add_option("--start-s", a->start_s, "When the manoeuvre starts (s, default 1)");
   cmd->add_option("--csv-command", a->csv_command,
                   "Command table for --manoeuvre csv: header t,value (command units)");
+  cmd->add_option("--excitation", a->excitation,
+                  "Signals to add at actuators (aerotune excite's CSV; columns dlat or dlat_sid "
+                  "...): an identification flight");
   cmd->add_option("--model", a->model, "Model to fly (default: the spec's first)");
   cmd->add_option("--duration", a->duration,
                   "Simulated time (s; default: the manoeuvre's end + 5 s)");

@@ -1,5 +1,7 @@
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 
+#include "aerotune/core/suggest.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -83,7 +85,18 @@ ManoeuvreRun simulate_manoeuvre(const Architecture& arch, int model, const std::
   sim.record_signals = record;
 
   const int samples = static_cast<int>(std::floor(sim.duration / d.sample_time + 1e-9)) + 1;
-  const Eigen::MatrixXd exo = manoeuvre_inputs(d, axis, manoeuvre, samples);
+  Eigen::MatrixXd exo = manoeuvre_inputs(d, axis, manoeuvre, samples);
+  for (const auto& [name, values] : options.added_inputs) {
+    const auto at = std::find(d.inputs.begin(), d.inputs.end(), name);
+    if (at == d.inputs.end()) {
+      throw InputError(fmt::format("added input '{}' is not an input of the diagram{}", name,
+                                   did_you_mean(name, d.inputs)));
+    }
+    const Eigen::Index c = at - d.inputs.begin();
+    for (Eigen::Index k = 0; k < samples && k < static_cast<Eigen::Index>(values.size()); ++k) {
+      exo(k, c) += values[static_cast<std::size_t>(k)];
+    }
+  }
   run.result = simulate_hybrid(arch, model, exo, sim);
   run.metrics = simulation_metrics(arch, run.result, axis, options.metrics);
   return run;

@@ -18,6 +18,7 @@
 #include "aerotune/lti/step_metrics.hpp"
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
+#include "aerotune/sim/actuator_excitation.hpp"
 #include "cli/run_cli.hpp"
 
 namespace aerotune::testing {
@@ -168,6 +169,58 @@ TEST(SimulateCommand, SampleRowsMatchExactDiscreteClosedLoop) {
     EXPECT_LT((got - lin.y.col(w)).cwiseAbs().maxCoeff(), 1e-6 * scale) << watch[w];
   }
   EXPECT_LT(csv.rows.col(csv.column("dlat[1]")).cwiseAbs().maxCoeff(), 1.0);  // unsaturated
+}
+
+// --excitation: excite's doublet added at dlat, flown as an identification
+// flight; the sample rows against the exact discrete closed loop of the
+// architecture with the excitation input (Architecture::closed_loop of
+// with_actuator_excitations, no CVODE, no DiscreteController).
+TEST(SimulateCommand, ExcitationAtAnActuatorMatchesTheExactClosedLoop) {
+  const std::string signal = temp_path(".csv");
+  ASSERT_EQ(run_cli({"excite", "doublet", "--amplitude", "0.01", "--dt", "0.5", "--start-s", "1",
+                     "--name", "dlat_sid", "-o", signal})
+                .exit_code,
+            0);
+  const std::string out = temp_path(".csv");
+  const CliResult r = run_cli({"simulate", kSpec, "--excitation", signal, "--duration", "4",
+                               "--points-per-sample", "2", "--rtol", "1e-11", "--atol", "1e-13",
+                               "-o", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Csv csv = read_csv(out);
+  std::remove(out.c_str());
+  const int samples = 401;
+  ASSERT_EQ(csv.rows.rows(), (samples - 1) * 2 + 1);
+
+  const TuningSpec spec = load_tuning_spec(source(kSpec));
+  const Architecture arch = with_actuator_excitations(build_architecture(spec), {{"dlat", "dlat_sid"}});
+  const Diagram& d = arch.diagram();
+  const auto sid = std::find(d.inputs.begin(), d.inputs.end(), "dlat_sid") - d.inputs.begin();
+  ASSERT_LT(sid, static_cast<long>(d.inputs.size()));
+  Eigen::MatrixXd exo = Eigen::MatrixXd::Zero(samples, d.inputs.size());
+  for (int k = 100; k < 200; ++k) exo(k, sid) = k < 150 ? 0.01 : -0.01;
+  const std::vector<std::string> watch = {"dlat_sid", "dlat", "p", "phi", "dlon"};
+  const SimulationResult lin = simulate(arch.closed_loop(0, d.inputs, watch), exo);
+  const std::vector<std::string> columns = {"dlat_sid", "dlat[1]", "p[rad/s]", "phi[rad]",
+                                            "dlon[1]"};
+  for (std::size_t w = 0; w < watch.size(); ++w) {
+    const int c = csv.column(columns[w]);
+    Eigen::VectorXd got(samples);
+    for (int k = 0; k < samples; ++k) got(k) = csv.rows(2 * k, c);
+    const double scale = lin.y.col(w).cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 1e-9) << watch[w] << ": the doublet must excite it";
+    EXPECT_LT((got - lin.y.col(w)).cwiseAbs().maxCoeff(), 1e-6 * scale) << watch[w];
+  }
+
+  // A column that names no actuator: its line, the nearest name, nothing written.
+  const std::string bad = write_temp_file("t[s],dlt_sid[1]\n0,0\n0.01,0.1\n", ".csv");
+  const std::string none = temp_path(".csv");
+  const CliResult e = run_cli({"simulate", kSpec, "--excitation", bad, "-o", none});
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find(bad + ":1: column 'dlt_sid': no actuator 'dlt'"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("did you mean 'dlat'"), std::string::npos) << e.err;
+  EXPECT_FALSE(exists(none));
+  std::remove(bad.c_str());
+  std::remove(signal.c_str());
 }
 
 // --json: the contract's fields; t90 of a small step equals the exact

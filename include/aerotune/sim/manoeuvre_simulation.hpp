@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aerotune/architecture/architecture.hpp"
@@ -23,6 +24,12 @@ struct ManoeuvreSimulationOptions {
   // is 0 (s), >= 0.
   double settle_time_s = 5.0;
   SimulationMetricsOptions metrics;
+  // Further diagram inputs driven during the run (e.g. the excitation
+  // signals of an identification flight, see actuator_excitation.hpp): a
+  // name from diagram.inputs and its value at each controller sample from
+  // t = 0, zero after the last, added to what the manoeuvre puts there. An
+  // unknown name is an InputError with did-you-mean.
+  std::vector<std::pair<std::string, std::vector<double>>> added_inputs;
 };
 
 struct ManoeuvreRun {
