@@ -180,6 +180,7 @@ void run_excite(const ExciteArgs& a) {
     if (n.empty() || n.find_first_of(",[]\"") != std::string::npos)
       throw InputError(fmt::format("--name '{}': a column name without , [ ] or quotes", n));
   }
+  check_output_directory(a.output, "excitation signals");
   const Excitation e =
       schedule ? make_excitation_schedule(a.names, o, a.gap_s) : make_excitation(a.names, o);
   const std::string csv = signals_csv(e, a.unit);

@@ -224,6 +224,8 @@ void run_frf(const FrfArgs& a) {
   o.overlap = a.overlap;
   o.longest_window_s = a.max_window_s;
   o.shortest_window_s = a.min_window_s;
+  if (std::filesystem::exists(a.output) && !std::filesystem::is_directory(a.output))
+    throw InputError(fmt::format("-o {}: not a folder (frf writes one CSV per pair into it)", a.output));
   const ReadRecords rr = read_records(a, o);
   const FrfResult r = estimate_frequency_responses(rr.data, o);
 
@@ -232,10 +234,13 @@ void run_frf(const FrfArgs& a) {
   fs::create_directories(a.output, ec);
   if (ec || !fs::is_directory(a.output))
     throw InputError(fmt::format("{}: cannot create the output folder", a.output));
+  // One estimate's files as a set: a failure leaves the folder as it was.
+  std::vector<std::pair<std::string, std::string>> files;
   for (const FrfPair& p : r.pairs) {
     if (p.method == FrfMethod::kNotIdentified) continue;
-    write_file_atomically((fs::path(a.output) / pair_file(p)).string(), pair_csv(r, p));
+    files.emplace_back((fs::path(a.output) / pair_file(p)).string(), pair_csv(r, p));
   }
+  write_files_atomically(files);
   write_file_atomically("-", a.json ? index_json(a, rr, r).dump(2) + "\n" : index_text(r));
 }
 
