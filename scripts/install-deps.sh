@@ -5,7 +5,8 @@
 # driver of its test, which drives Debian's chromium: nothing downloads a
 # browser). Idempotent: what is present is left alone; prints what it did.
 # Usage: scripts/install-deps.sh [--fixtures]
-#   --fixtures  also install the independent tools (python3-scipy) that the
+#   --fixtures  also install the independent tools (python3-scipy, and
+#               python3-matplotlib for docs/figures/) that the
 #               scripts under tests/fixtures/ use to regenerate fixtures.
 set -euo pipefail
 
@@ -19,7 +20,7 @@ packages=(
 # Node.js and npm: Debian's, unless a node with npm is already installed.
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--fixtures" ]]; then
-  packages+=(python3-numpy python3-scipy python3-yaml octave octave-control)
+  packages+=(python3-numpy python3-scipy python3-yaml python3-matplotlib octave octave-control)
 fi
 
 missing=()
