@@ -32,6 +32,14 @@ std::string diagram_to_yaml(const Diagram& d) {
     os << "    - name: " << b.name() << "\n";
     os << "      type: " << b.type() << "\n";
     if (!inst.axis.empty()) os << "      axis: " << inst.axis << "\n";
+    const OptionValues options = b.option_values();
+    if (!options.empty()) {
+      os << "      options: {";
+      for (std::size_t i = 0; i < options.size(); ++i) {
+        os << (i ? ", " : "") << options[i].first << ": " << options[i].second;
+      }
+      os << "}\n";
+    }
     if (const auto* sum = dynamic_cast<const SumBlock*>(&b)) {
       std::vector<std::string> signed_inputs;
       for (std::size_t i = 0; i < inst.input_signals.size(); ++i) {

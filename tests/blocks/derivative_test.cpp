@@ -7,6 +7,8 @@
 #include <cmath>
 #include <complex>
 #include <map>
+#include <optional>
+#include <stdexcept>
 #include <random>
 
 #include "aerotune/blocks/factory.hpp"
@@ -21,30 +23,100 @@ struct Range {
   double lo, hi;
 };
 
-// Random points are drawn inside these ranges (valid, away from the limits).
-const std::map<std::string, std::map<std::string, Range>>& ranges() {
-  static const std::map<std::string, std::map<std::string, Range>> r = {
-      {"gain", {{"k", {-3.0, 3.0}}}},
-      {"sum", {}},
-      {"integrator", {}},
-      {"delay", {}},
-      {"pid", {{"kP", {-2.0, 2.0}}, {"kI", {-3.0, 3.0}}, {"kD", {-0.5, 0.5}}, {"kaw", {1.0, 50.0}}}},
-      {"pi", {{"kP", {-2.0, 2.0}}, {"kI", {-3.0, 3.0}}, {"kaw", {1.0, 50.0}}}},
-      {"feedforward", {{"a", {-0.9, 0.99}}, {"b", {-0.9, 0.95}}, {"c", {-3.0, 3.0}}}},
-      {"command_filter", {{"wn", {0.3, 8.0}}, {"zeta", {0.3, 1.5}}}},
-      {"notch", {{"wz", {3.0, 60.0}}, {"zz", {0.05, 0.9}}, {"wp", {10.0, 80.0}}, {"zp", {0.3, 1.5}}}},
-      {"lag", {{"tau", {0.005, 0.5}}}},
-      {"saturation", {{"lower", {-2.0, -0.5}}, {"upper", {0.5, 2.0}}}},
-      {"plant", {}},
+// One block form: a type, its options, the ranges random points are drawn
+// from (valid, away from the limits) by parameter name, and the range of
+// every parameter not named (the entries of the matrix blocks).
+struct Variant {
+  std::string label;
+  std::string type;
+  std::vector<BlockOption> options;
+  std::map<std::string, Range> ranges;
+  std::optional<Range> other;
+};
+
+BlockOption option(const std::string& name, const std::string& value) { return {name, value, ""}; }
+
+const std::map<std::string, Range> kPidGains = {
+    {"kP", {-2.0, 2.0}}, {"kI", {-3.0, 3.0}}, {"kD", {-0.5, 0.5}}, {"kaw", {1.0, 50.0}},
+    {"b", {0.2, 1.2}},   {"c", {0.0, 1.0}},   {"Tf", {0.012, 0.05}}, {"N", {20.0, 80.0}}};
+
+// Every registered type has at least one variant (TableCoversEveryType).
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {
+      {"gain", "gain", {}, {{"k", {-3.0, 3.0}}}, {}},
+      {"sum", "sum", {}, {}, {}},
+      {"integrator", "integrator", {}, {}, {}},
+      {"delay", "delay", {}, {}, {}},
+      {"pid", "pid", {}, kPidGains, {}},
+      {"pid_errors_Tf", "pid", {option("derivative_filter", "Tf")}, kPidGains, {}},
+      {"pid_errors_N_tustin", "pid",
+       {option("derivative_filter", "N"), option("integrator", "tustin"),
+        option("derivative", "tustin")},
+       kPidGains, {}},
+      {"pid_errors_Tf_forward", "pid",
+       {option("derivative_filter", "Tf"), option("derivative", "forward_euler"),
+        option("integrator", "backward_euler")},
+       kPidGains, {}},
+      {"pid_two_dof", "pid", {option("form", "two_dof")}, kPidGains, {}},
+      {"pid_two_dof_Tf_measurement", "pid",
+       {option("form", "two_dof"), option("derivative_filter", "Tf"),
+        option("derivative_on", "measurement"), option("derivative", "forward_euler")},
+       kPidGains, {}},
+      {"pid_two_dof_N_tustin", "pid",
+       {option("form", "two_dof"), option("derivative_filter", "N"),
+        option("integrator", "backward_euler"), option("derivative", "tustin")},
+       kPidGains, {}},
+      {"pi", "pi", {}, {{"kP", {-2.0, 2.0}}, {"kI", {-3.0, 3.0}}, {"kaw", {1.0, 50.0}}}, {}},
+      {"feedforward", "feedforward", {}, {{"a", {-0.9, 0.99}}, {"b", {-0.9, 0.95}}, {"c", {-3.0, 3.0}}}, {}},
+      {"command_filter", "command_filter", {}, {{"wn", {0.3, 8.0}}, {"zeta", {0.3, 1.5}}}, {}},
+      {"notch", "notch", {},
+       {{"wz", {3.0, 60.0}}, {"zz", {0.05, 0.9}}, {"wp", {10.0, 80.0}}, {"zp", {0.3, 1.5}}}, {}},
+      {"notch_centre", "notch", {option("form", "centre_width_depth")},
+       {{"fc", {2.0, 30.0}}, {"width", {1.0, 10.0}}, {"depth", {-40.0, -3.0}}}, {}},
+      {"lag", "lag", {}, {{"tau", {0.005, 0.5}}}, {}},
+      {"lead_lag", "lead_lag", {}, {{"k", {0.2, 3.0}}, {"fz", {0.5, 10.0}}, {"fp", {2.0, 40.0}}}, {}},
+      {"lead_lag_zoh", "lead_lag", {option("discretization", "zoh")},
+       {{"k", {0.2, 3.0}}, {"fz", {0.5, 10.0}}, {"fp", {2.0, 40.0}}}, {}},
+      {"low_pass", "low_pass", {}, {{"fc", {2.0, 40.0}}, {"zeta", {0.3, 1.2}}}, {}},
+      {"low_pass_1_zoh", "low_pass", {option("order", "1"), option("discretization", "zoh")},
+       {{"fc", {2.0, 40.0}}}, {}},
+      {"matrix_gain", "matrix_gain", {option("outputs", "2"), option("inputs", "3")}, {},
+       Range{-2.0, 2.0}},
+      {"tunable_tf", "tunable_tf", {option("numerator", "2"), option("denominator", "3")}, {},
+       Range{-0.1, 0.1}},
+      {"tunable_tf_proper", "tunable_tf", {option("numerator", "3"), option("denominator", "3")},
+       {}, Range{-0.1, 0.1}},
+      {"tunable_ss", "tunable_ss", {option("order", "3"), option("inputs", "2"), option("outputs", "2")},
+       {}, Range{-0.3, 0.3}},
+      {"tunable_ss_tridiagonal", "tunable_ss",
+       {option("order", "4"), option("structure", "tridiagonal"), option("feedthrough", "false")},
+       {}, Range{-0.25, 0.25}},
+      {"saturation", "saturation", {}, {{"lower", {-2.0, -0.5}}, {"upper", {0.5, 2.0}}}, {}},
+      {"plant", "plant", {}, {}, {}},
   };
-  return r;
+  return v;
 }
 
-BlockSpec spec_for(const std::string& type) {
+const Variant& variant(const std::string& label) {
+  for (const auto& v : variants()) {
+    if (v.label == label) return v;
+  }
+  throw std::runtime_error("no variant " + label);
+}
+
+Range range_of(const Variant& v, const std::string& parameter) {
+  const auto it = v.ranges.find(parameter);
+  if (it != v.ranges.end()) return it->second;
+  if (v.other) return *v.other;
+  throw std::runtime_error("no range for " + v.label + "." + parameter);
+}
+
+BlockSpec spec_for(const std::string& type, std::vector<BlockOption> options = {}) {
   BlockSpec spec;
   spec.type = type;
   spec.name = "b";
   spec.sample_time = kTs;
+  spec.options = std::move(options);
   if (type == "sum") spec.signs = {1.0, -1.0};
   if (type == "plant") {
     Eigen::MatrixXd a(2, 2), b(2, 1), c(1, 2);
@@ -73,11 +145,10 @@ void expect_matches(const M& fd, const M& analytic, double value_norm, const std
 class BlockDerivatives : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BlockDerivatives, MatchCentralFiniteDifferences) {
-  const std::string type = GetParam();
-  ASSERT_TRUE(ranges().count(type)) << "no derivative test ranges for block type " << type;
-  const auto& type_ranges = ranges().at(type);
-  auto block = make_block(spec_for(type));
-  ASSERT_EQ(static_cast<int>(type_ranges.size()), block->num_parameters());
+  const Variant& v = variant(GetParam());
+  const std::string type = v.label;
+  auto block = make_block(spec_for(v.type, v.options));
+  for (const auto& p : block->parameters()) ASSERT_NO_THROW(range_of(v, p.name)) << p.name;
 
   std::mt19937_64 rng(12345);
   const std::vector<Complex> points = {std::polar(1.0, 0.004), std::polar(1.0, 0.05),
@@ -86,13 +157,13 @@ TEST_P(BlockDerivatives, MatchCentralFiniteDifferences) {
   for (int trial = 0; trial < 4; ++trial) {
     Eigen::VectorXd x(block->num_parameters());
     for (int i = 0; i < block->num_parameters(); ++i) {
-      const Range r = type_ranges.at(block->parameters()[i].name);
+      const Range r = range_of(v, block->parameters()[i].name);
       x[i] = std::uniform_real_distribution<double>(r.lo, r.hi)(rng);
     }
     block->set_parameters(x);
     for (int i = 0; i < block->num_parameters(); ++i) {
       const std::string name = type + "." + block->parameters()[i].name;
-      const Range r = type_ranges.at(block->parameters()[i].name);
+      const Range r = range_of(v, block->parameters()[i].name);
       const double h = 1e-5 * std::max(std::abs(x[i]), 0.1 * (r.hi - r.lo));
       const auto plus = block->clone();
       const auto minus = block->clone();
@@ -120,14 +191,23 @@ TEST_P(BlockDerivatives, MatchCentralFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTypes, BlockDerivatives, ::testing::ValuesIn(block_type_names()),
+std::vector<std::string> variant_labels() {
+  std::vector<std::string> labels;
+  for (const auto& v : variants()) labels.push_back(v.label);
+  return labels;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTypes, BlockDerivatives, ::testing::ValuesIn(variant_labels()),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            return info.param;
                          });
 
 TEST(BlockDerivatives, TableCoversEveryType) {
-  for (const auto& type : block_type_names()) EXPECT_TRUE(ranges().count(type)) << type;
-  EXPECT_EQ(ranges().size(), block_type_names().size());
+  for (const auto& type : block_type_names()) {
+    bool covered = false;
+    for (const auto& v : variants()) covered = covered || v.type == type;
+    EXPECT_TRUE(covered) << type;
+  }
 }
 
 // The derivative path caches (zI - A)^-1 per point; interleaving points and

@@ -34,9 +34,10 @@ bool contains(const std::string& text, const std::string& part) {
 }
 
 TEST(Factory, ListsEveryTypeWithItsParameters) {
-  const std::vector<std::string> expected = {"gain",  "sum",         "integrator",     "delay",
-                                             "pid",   "pi",          "feedforward",    "command_filter",
-                                             "notch", "lag",         "saturation",     "plant"};
+  const std::vector<std::string> expected = {
+      "gain",     "sum",      "integrator",  "delay",      "pid",        "pi",
+      "feedforward", "command_filter", "notch", "lag", "lead_lag",   "low_pass",
+      "matrix_gain", "tunable_tf",     "tunable_ss", "saturation", "plant"};
   EXPECT_EQ(block_type_names(), expected);
   const BlockTypeInfo& pid = block_type("pid");
   ASSERT_EQ(pid.parameters.size(), 4u);
@@ -50,6 +51,7 @@ TEST(Factory, ListsEveryTypeWithItsParameters) {
   EXPECT_EQ(block_type("notch").parameters[0].value, 11.880);
   for (const auto& info : block_types()) {
     EXPECT_FALSE(info.summary.empty()) << info.type;
+    EXPECT_FALSE(info.reference.empty()) << info.type;
     for (const auto& p : info.parameters) EXPECT_FALSE(p.description.empty()) << p.name;
   }
   try {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "aerotune/blocks/block_options.hpp"
 #include "aerotune/lti/state_space.hpp"
 
 namespace aerotune {
@@ -48,6 +49,9 @@ class Block {
 
   virtual std::string type() const = 0;          // "pid", "notch", ...
   virtual std::unique_ptr<Block> clone() const = 0;
+  // The structural options the block was made with that differ from its
+  // type's defaults (block_options.hpp), for `spec expand`.
+  virtual OptionValues option_values() const { return {}; }
 
   const std::string& name() const { return name_; }
   const Channels& inputs() const { return inputs_; }    // local port names, e.g. "e_angle"

@@ -34,12 +34,14 @@ struct BlockSpec {
   std::vector<double> signs;
   std::vector<std::string> input_names;
   std::optional<StateSpace> model;  // plant only
+  // Structural options (block_options.hpp): the block's form, orders, size.
+  std::vector<BlockOption> options;
   std::string location;             // "file:line: key.path" prefix for messages; may be empty
 };
 
-// Throws InputError (prefixed with the context) for an unknown type or
-// parameter name (with did-you-mean), a field the type does not take, a
-// value the block cannot realise, a unit mismatch, or bad bounds.
+// Throws InputError (prefixed with the context) for an unknown type,
+// option or parameter name (with did-you-mean), a field the type does not
+// take, a value the block cannot realise, a unit mismatch, or bad bounds.
 std::unique_ptr<Block> make_block(const BlockSpec& spec);
 
 struct BlockTypeInfo {
@@ -48,6 +50,9 @@ struct BlockTypeInfo {
   std::vector<std::string> inputs;   // port names ("<model inputs>" for plant, "in1.." for sum)
   std::vector<std::string> outputs;
   std::vector<Parameter> parameters;  // defaults: value, tunable, bounds, unit, description
+  std::vector<BlockOptionInfo> options = {};  // structural options with their defaults
+  // The block's reference: equations, discretisation, states (docs/blocks.md).
+  std::string reference = {};
 };
 
 // Every block type, in a fixed order.
