@@ -7,6 +7,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "goals/frequency_peaks.hpp"
+#include "goals/vector_gain.hpp"
 
 namespace aerotune {
 
@@ -31,6 +32,10 @@ class GainGoal final : public Goal {
       }
     } else if (!config.axes.empty()) {
       throw InputError(location_prefix(ctx) + "gain: give either signal pairs or loops, not both");
+    }
+    if (config.input_weight || config.output_weight) {
+      throw InputError(location_prefix(ctx) +
+                       "gain: weights apply to the vector form (inputs and outputs)");
     }
     for (const GainPair& p : pairs_) check_signals({p.from, p.to}, architecture, ctx);
     if (!std::isfinite(config.bound_db)) {
@@ -71,6 +76,9 @@ class GainGoal final : public Goal {
 }  // namespace
 
 std::unique_ptr<Goal> make_gain_goal(const GainGoalConfig& config, const Architecture& architecture) {
+  if (!config.inputs.empty() || !config.outputs.empty()) {
+    return goals_detail::make_vector_gain_goal(config, architecture);
+  }
   return std::make_unique<GainGoal>(config, architecture);
 }
 

@@ -10,8 +10,26 @@ namespace aerotune {
 const std::vector<std::string>& goal_kinds() {
   static const std::vector<std::string> kinds = {
       "margins", "sensitivity", "gain", "feedforward_authority", "step_tracking", "poles",
-      "stability"};
+      "stability", "controller_poles", "actuator_use", "overshoot", "variance"};
   return kinds;
+}
+
+const std::vector<std::string>& goal_kind_summaries() {
+  static const std::vector<std::string> summaries = {
+      "disk (or classical) gain and phase margins at analysis points, loop at a time",
+      "|S| at analysis points under a bound profile (dB over frequency)",
+      "largest gain between signals: pairs, feedforward paths, or ||W T W||_inf between signal "
+      "vectors (exact H-infinity norm)",
+      "the feedforward share of the actuator command after a command step",
+      "step-response gap to the reference model (soft by default)",
+      "closed-loop poles: minimum decay rate, minimum damping, maximum frequency",
+      "every closed-loop pole stable with a minimum decay rate (added when absent)",
+      "poles of the tunable controller blocks in a region (stable, damped, not too fast)",
+      "peak actuator command after a command step within a share of its range; its total "
+      "variation",
+      "step overshoot (%) of each axis's controlled variable",
+      "output variance for white-noise inputs (H2)"};
+  return summaries;
 }
 
 std::string goal_kind(const GoalConfig& config) { return goal_kinds().at(config.index()); }
@@ -25,6 +43,10 @@ GoalConfig default_goal_config(const std::string& kind, const std::string& conte
   if (kind == kinds[4]) return StepTrackingGoalConfig{};
   if (kind == kinds[5]) return PolesGoalConfig{};
   if (kind == kinds[6]) return StabilityGoalConfig{};
+  if (kind == kinds[7]) return ControllerPolesGoalConfig{};
+  if (kind == kinds[8]) return ActuatorUseGoalConfig{};
+  if (kind == kinds[9]) return OvershootGoalConfig{};
+  if (kind == kinds[10]) return VarianceGoalConfig{};
   throw InputError(fmt::format("{}unknown goal kind '{}'{}",
                                context.empty() ? std::string() : context + ": ", kind,
                                did_you_mean(kind, kinds)));
@@ -51,6 +73,18 @@ std::unique_ptr<Goal> make_goal(const GoalConfig& config, const Architecture& ar
     }
     std::unique_ptr<Goal> operator()(const StabilityGoalConfig& c) const {
       return make_stability_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const ControllerPolesGoalConfig& c) const {
+      return make_controller_poles_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const ActuatorUseGoalConfig& c) const {
+      return make_actuator_use_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const OvershootGoalConfig& c) const {
+      return make_overshoot_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const VarianceGoalConfig& c) const {
+      return make_variance_goal(c, arch);
     }
   };
   return std::visit(Visitor{architecture}, config);

@@ -8,8 +8,6 @@
 
 namespace aerotune::goals_detail {
 
-namespace {
-
 using cd = std::complex<double>;
 
 double measure_value(const PoleMeasureSpec& spec, cd s) {
@@ -45,8 +43,6 @@ cd measure_gradient(const PoleMeasureSpec& spec, cd s) {
   }
   return 0.0;
 }
-
-}  // namespace
 
 WorstPole pole_pieces(GoalContext& context, int model, const PoleMeasureSpec& spec, int k,
                       bool gradient, GoalPiece* pieces) {

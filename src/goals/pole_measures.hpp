@@ -36,6 +36,11 @@ struct WorstPole {
   bool found = false;
 };
 
+// The measure of equivalent continuous pole s, and its gradient g as the
+// real linear map ds -> Re(conj(g) ds).
+double measure_value(const PoleMeasureSpec& spec, std::complex<double> s);
+std::complex<double> measure_gradient(const PoleMeasureSpec& spec, std::complex<double> s);
+
 // The k largest measure values over the poles of `model`, into pieces[0..k).
 WorstPole pole_pieces(GoalContext& context, int model, const PoleMeasureSpec& spec, int k,
                       bool gradient, GoalPiece* pieces);

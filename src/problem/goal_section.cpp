@@ -105,8 +105,21 @@ SensitivityGoalConfig parse_sensitivity(const YamlNode& g) {
   return c;
 }
 
+WeightFunction parse_weight(const YamlNode& w) {
+  w.check_keys({"num", "den"});
+  WeightFunction f;
+  f.num = w.required("num").as_finite_double_vector();
+  f.den = w.required("den").as_finite_double_vector();
+  if (f.num.empty() || f.den.empty() || f.den.front() == 0.0 || f.num.size() > f.den.size()) {
+    w.fail("expected a proper transfer function: num and den coefficients in descending powers of "
+           "s, den[0] != 0, no more num than den coefficients");
+  }
+  return f;
+}
+
 GainGoalConfig parse_gain(const YamlNode& g) {
-  g.check_keys(with_common({"pairs", "axes", "loops", "bound_db", "peaks"}));
+  g.check_keys(with_common({"pairs", "axes", "loops", "inputs", "outputs", "input_weight",
+                            "output_weight", "bound_db", "peaks"}));
   GainGoalConfig c;
   c.common = parse_common(g, true);
   if (auto p = g.optional("pairs")) {
@@ -119,6 +132,19 @@ GainGoalConfig parse_gain(const YamlNode& g) {
   if (!c.pairs.empty() && !c.axes.empty()) {
     g.required("pairs").fail("give either pairs or axes, not both");
   }
+  c.inputs = string_list(g, "inputs");
+  c.outputs = string_list(g, "outputs");
+  if (g.has("inputs") != g.has("outputs")) {
+    g.required(g.has("inputs") ? "inputs" : "outputs").fail("inputs and outputs go together (the vector form)");
+  }
+  if (g.has("inputs") && (!c.pairs.empty() || !c.axes.empty())) {
+    g.required("inputs").fail("give inputs and outputs, or pairs, or axes: one of them");
+  }
+  for (const char* key : {"input_weight", "output_weight"}) {
+    if (g.has(key) && !g.has("inputs")) g.required(key).fail("weights apply to the vector form (inputs and outputs)");
+  }
+  if (auto w = g.optional("input_weight")) c.input_weight = parse_weight(*w);
+  if (auto w = g.optional("output_weight")) c.output_weight = parse_weight(*w);
   c.bound_db = g.required("bound_db").as_finite_double();
   c.peaks = positive_int(g, "peaks", c.peaks);
   return c;
@@ -185,6 +211,73 @@ StabilityGoalConfig parse_stability(const YamlNode& g) {
   return c;
 }
 
+// A range [lower, upper] from `key`, or the template's actuator range.
+void actuator_range(const YamlNode& g, const TuningSpec& spec, double& lower, double& upper) {
+  if (spec.template_table) {
+    lower = spec.template_table->actuator_lower;
+    upper = spec.template_table->actuator_upper;
+  }
+  if (auto r = g.optional("actuator_range")) {
+    const std::vector<double> range = r->as_finite_double_vector();
+    if (range.size() != 2) r->fail("expected [lower, upper]");
+    lower = range[0];
+    upper = range[1];
+  }
+}
+
+ControllerPolesGoalConfig parse_controller_poles(const YamlNode& g) {
+  g.check_keys(with_common({"blocks", "min_decay", "min_damping", "max_frequency_hz", "decay_scale", "poles"}));
+  ControllerPolesGoalConfig c;
+  c.common = parse_common(g, true);
+  c.blocks = string_list(g, "blocks");
+  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
+  c.min_damping = g.get_finite_double("min_damping", c.min_damping);
+  if (g.has("max_frequency_hz")) {
+    c.max_frequency_rad_s = 2.0 * M_PI * g.required("max_frequency_hz").as_finite_double();
+  }
+  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
+  c.poles = positive_int(g, "poles", c.poles);
+  return c;
+}
+
+ActuatorUseGoalConfig parse_actuator_use(const YamlNode& g, const TuningSpec& spec) {
+  g.check_keys(with_common({"axes", "loops", "signals", "step_size", "fraction", "actuator_range",
+                            "horizon_s", "max_total_variation", "peaks"}));
+  ActuatorUseGoalConfig c;
+  c.common = parse_common(g, true);
+  c.axes = axis_list(g);
+  c.signals = string_list(g, "signals");
+  c.step_size = g.get_finite_double("step_size", c.step_size);
+  c.fraction = g.get_finite_double("fraction", c.fraction);
+  actuator_range(g, spec, c.actuator_lower, c.actuator_upper);
+  c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
+  c.max_total_variation = g.get_finite_double("max_total_variation", c.max_total_variation);
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+OvershootGoalConfig parse_overshoot(const YamlNode& g) {
+  g.check_keys(with_common({"axes", "loops", "max_percent", "horizon_s", "peaks"}));
+  OvershootGoalConfig c;
+  c.common = parse_common(g, true);
+  c.axes = axis_list(g);
+  c.max_percent = g.get_finite_double("max_percent", c.max_percent);
+  c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+VarianceGoalConfig parse_variance(const YamlNode& g) {
+  g.check_keys(with_common({"inputs", "outputs", "input_variance", "max_variance"}));
+  VarianceGoalConfig c;
+  c.common = parse_common(g, true);
+  c.inputs = string_list(g.required("inputs"));
+  c.outputs = string_list(g.required("outputs"));
+  c.input_variance = g.get_finite_double("input_variance", c.input_variance);
+  c.max_variance = g.get_finite_double("max_variance", c.max_variance);
+  return c;
+}
+
 GoalConfig parse_goal(const YamlNode& g, const TuningSpec& spec) {
   g.expect_map();
   const YamlNode kind_node = g.required("kind");
@@ -197,6 +290,10 @@ GoalConfig parse_goal(const YamlNode& g, const TuningSpec& spec) {
   if (kind == kinds[4]) return parse_step_tracking(g);
   if (kind == kinds[5]) return parse_poles(g);
   if (kind == kinds[6]) return parse_stability(g);
+  if (kind == kinds[7]) return parse_controller_poles(g);
+  if (kind == kinds[8]) return parse_actuator_use(g, spec);
+  if (kind == kinds[9]) return parse_overshoot(g);
+  if (kind == kinds[10]) return parse_variance(g);
   kind_node.fail(fmt::format("unknown goal kind '{}'{}", kind, did_you_mean(kind, kinds)));
 }
 

@@ -20,11 +20,13 @@ std::string error_of(const GoalConfig& config, const Architecture& arch) {
 
 TEST(GoalFactory, KindsDefaultsAndPieceCounts) {
   Architecture arch = testing::reference_architecture();
-  EXPECT_EQ(goal_kinds().size(), 7u);
+  EXPECT_EQ(goal_kinds().size(), 11u);
+  EXPECT_EQ(goal_kind_summaries().size(), goal_kinds().size());
   for (const std::string& kind : goal_kinds()) {
     GoalConfig c = default_goal_config(kind);
     EXPECT_EQ(goal_kind(c), kind);
     if (kind == "poles") std::get<PolesGoalConfig>(c).min_damping = 0.5;
+    if (kind == "variance") c = VarianceGoalConfig{{}, {"roll.cmd"}, {"dlat"}};
     const auto goal = make_goal(c, arch);
     EXPECT_EQ(goal->kind(), kind);
     EXPECT_EQ(goal->name(), kind == "stability" ? "stability" : kind);
@@ -62,6 +64,7 @@ TEST(GoalFactory, EvaluateFillsEveryPieceWithFixedCounts) {
   for (const std::string& kind : goal_kinds()) {
     GoalConfig c = default_goal_config(kind);
     if (kind == "poles") std::get<PolesGoalConfig>(c).min_damping = 0.5;
+    if (kind == "variance") c = VarianceGoalConfig{{}, {"roll.cmd"}, {"dlat"}};
     const auto goal = make_goal(c, arch);
     goal->evaluate(context, false, out);
     ASSERT_EQ(out.size(), 3u) << kind;

@@ -9,6 +9,10 @@
 //   step_tracking          StepTrackingGoalConfig           no (soft)
 //   poles                  PolesGoalConfig                  yes
 //   stability              StabilityGoalConfig              yes (implicit: always add one)
+//   controller_poles       ControllerPolesGoalConfig        yes
+//   actuator_use           ActuatorUseGoalConfig            yes
+//   overshoot              OvershootGoalConfig              yes
+//   variance               VarianceGoalConfig               yes
 #pragma once
 
 #include <memory>
@@ -16,24 +20,31 @@
 #include <variant>
 #include <vector>
 
+#include "aerotune/goals/actuator_use_goal.hpp"
+#include "aerotune/goals/controller_poles_goal.hpp"
 #include "aerotune/goals/feedforward_authority_goal.hpp"
 #include "aerotune/goals/gain_goal.hpp"
 #include "aerotune/goals/goal.hpp"
 #include "aerotune/goals/margins_goal.hpp"
+#include "aerotune/goals/overshoot_goal.hpp"
 #include "aerotune/goals/poles_goal.hpp"
 #include "aerotune/goals/sensitivity_goal.hpp"
 #include "aerotune/goals/stability_goal.hpp"
 #include "aerotune/goals/step_tracking_goal.hpp"
+#include "aerotune/goals/variance_goal.hpp"
 
 namespace aerotune {
 
 using GoalConfig =
     std::variant<MarginsGoalConfig, SensitivityGoalConfig, GainGoalConfig,
                  FeedforwardAuthorityGoalConfig, StepTrackingGoalConfig, PolesGoalConfig,
-                 StabilityGoalConfig>;
+                 StabilityGoalConfig, ControllerPolesGoalConfig, ActuatorUseGoalConfig,
+                 OvershootGoalConfig, VarianceGoalConfig>;
 
 // The kind names, in the variant's order.
 const std::vector<std::string>& goal_kinds();
+// One line per kind, in goal_kinds() order: what it bounds (`aerotune goals`).
+const std::vector<std::string>& goal_kind_summaries();
 // The kind name of a config ("margins", ...).
 std::string goal_kind(const GoalConfig& config);
 // A default config of the named kind; InputError with did-you-mean otherwise.

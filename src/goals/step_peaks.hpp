@@ -1,0 +1,31 @@
+// Local maxima of a sampled step response, shared by the time-domain goals
+// that bound a peak (actuator_use, overshoot). Private to src/goals.
+#pragma once
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace aerotune::goals_detail {
+
+// The samples k of the `count` largest local maxima of f(y_k) (f = |.| when
+// `absolute`, else the identity), largest first: above the left neighbour,
+// not below the right one (the ends with their single neighbour). A local
+// maximum moves smoothly with the parameters while it stays one.
+inline std::vector<int> peak_samples(const Eigen::Ref<const Eigen::RowVectorXd>& y, int count,
+                                     bool absolute) {
+  const auto f = [&](Eigen::Index k) { return absolute ? std::abs(y(k)) : y(k); };
+  const Eigen::Index last = y.size() - 1;
+  std::vector<int> samples;
+  for (Eigen::Index k = 0; k <= last; ++k) {
+    const bool left_ok = k == 0 || f(k) > f(k - 1);
+    const bool right_ok = k == last || f(k) >= f(k + 1);
+    if (left_ok && right_ok) samples.push_back(static_cast<int>(k));
+  }
+  std::stable_sort(samples.begin(), samples.end(), [&](int a, int b) { return f(a) > f(b); });
+  if (static_cast<int>(samples.size()) > count) samples.resize(count);
+  return samples;
+}
+
+}  // namespace aerotune::goals_detail
