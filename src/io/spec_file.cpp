@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -63,7 +65,8 @@ std::vector<ParameterOverride> parse_parameters(const YamlNode& node) {
   return out;
 }
 
-CascadedInnerLoopSpec parse_template(const YamlNode& arch) {
+CascadedInnerLoopSpec parse_template(const YamlNode& arch,
+                                     std::map<std::string, std::string>& locations) {
   arch.check_keys({"template", "sample_time", "plant_discretization", "computation_delay_samples",
                    "actuator_range", "antiwindup_gain", "axes"});
   CascadedInnerLoopSpec t;
@@ -85,6 +88,10 @@ CascadedInnerLoopSpec parse_template(const YamlNode& arch) {
     axis.name = name;
     axis.location = a.where();
     axis.actuator = a.required("actuator").as_string();
+    locations.emplace(axis.actuator, a.required("actuator").where());
+    for (const char* key : {"angle", "rate"}) {
+      if (a.has(key)) locations.emplace(a.required(key).as_string(), a.required(key).where());
+    }
     axis.sign = a.get_finite_double("sign", 1.0);
     if (axis.sign != 1.0 && axis.sign != -1.0) a.required("sign").fail("must be +1 or -1");
     axis.angle = a.get_string("angle", "");
@@ -121,18 +128,35 @@ std::vector<std::string> parse_ports(const YamlNode& node, const Channels& ports
   }
   node.expect_map();
   const auto names = channel_names(ports);
-  node.check_keys(names);
+  // A vector port: `in: [a, b]` binds the numbered ports in1, in2.
+  std::vector<std::string> keys = names;
+  for (const auto& [key, value] : node.entries()) {
+    if (!value.is_sequence() || std::find(names.begin(), names.end(), key) != names.end()) continue;
+    if (std::find(names.begin(), names.end(), key + "1") == names.end()) continue;
+    keys.push_back(key);
+    for (std::size_t k = 0; k < value.size(); ++k) {
+      const std::string port = key + std::to_string(k + 1);
+      const auto it = std::find(names.begin(), names.end(), port);
+      if (it == names.end()) {
+        value.fail(fmt::format("{} signals given for the vector port '{}', the block has {} ({})",
+                               value.size(), key, k, fmt::join(names, ", ")));
+      }
+      if (node.has(port)) value.fail(fmt::format("port '{}' is bound twice", port));
+      out[it - names.begin()] = value.at(k).as_string();
+    }
+  }
+  node.check_keys(keys);
   for (std::size_t i = 0; i < ports.size(); ++i) {
     if (node.has(names[i])) {
       out[i] = node.required(names[i]).as_string();
-    } else if (!allow_missing) {
+    } else if (out[i].empty() && !allow_missing) {
       node.fail(fmt::format("missing {} '{}'", what, names[i]));
     }
   }
   return out;
 }
 
-Diagram parse_explicit(const YamlNode& arch) {
+Diagram parse_explicit(const YamlNode& arch, std::map<std::string, std::string>& locations) {
   arch.check_keys({"sample_time", "plant_discretization", "computation_delay_samples", "inputs",
                    "plant", "analysis_points", "blocks", "axes", "loops"});
   Diagram d;
@@ -143,15 +167,27 @@ Diagram parse_explicit(const YamlNode& arch) {
   plant.check_keys({"inputs", "outputs"});
   d.plant_inputs = plant.required("inputs").as_string_vector();
   d.plant_outputs = plant.required("outputs").as_string_vector();
+  for (const char* key : {"inputs", "outputs"}) {
+    const YamlNode list = plant.required(key);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      locations.emplace(list.at(i).as_string(), list.at(i).where());
+    }
+  }
   if (auto n = arch.optional("analysis_points")) d.analysis_points = n->as_string_vector();
   for (const YamlNode& b : arch.required("blocks").elements()) {
-    b.check_keys({"name", "type", "axis", "group", "inputs", "outputs", "parameters"});
+    b.check_keys({"name", "type", "axis", "group", "options", "inputs", "outputs", "parameters"});
     BlockSpec spec;
     spec.name = b.required("name").as_string();
     spec.type = b.required("type").as_string();
     spec.sample_time = d.sample_time;
     spec.location = b.where();
     if (auto p = b.optional("parameters")) spec.parameters = parse_parameters(*p);
+    if (auto o = b.optional("options")) {
+      o->expect_map();
+      for (const auto& [name, value] : o->entries()) {
+        spec.options.push_back({name, value.as_string(), value.where()});
+      }
+    }
     const YamlNode ins = b.required("inputs");
     std::vector<std::string> in_signals;
     if (spec.type == "sum") {
@@ -273,7 +309,7 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
       t->fail(fmt::format("unknown template '{}'{}", name,
                           did_you_mean(name, {"cascaded-inner-loop"})));
     }
-    s.template_table = parse_template(arch);
+    s.template_table = parse_template(arch, s.plant_signal_locations);
     s.diagram = rethrow_located(arch, [&] { return expand_cascaded_inner_loop(*s.template_table); });
   } else {
     // A misspelt `template:` is named as such, not as a stray explicit key.
@@ -282,7 +318,7 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
         value.fail(fmt::format("unknown key '{}' (did you mean 'template'?)", key));
       }
     }
-    s.diagram = parse_explicit(arch);
+    s.diagram = parse_explicit(arch, s.plant_signal_locations);
   }
 
   if (auto g = root.optional("frequency_grid")) {

@@ -7,6 +7,8 @@
 #include <ctime>
 
 #include "aerotune/blocks/factory.hpp"
+#include "aerotune/core/error.hpp"
+#include "aerotune/core/suggest.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/discretize.hpp"
 #include "problem/sections.hpp"
@@ -14,6 +16,34 @@
 namespace aerotune {
 
 namespace {
+
+// Every plant input and output the diagram names exists in every model,
+// else an InputError at the line that names it, suggesting from the model's
+// inputs that no other axis uses yet (or its outputs).
+void check_plant_signals(const SpecFile& s) {
+  const auto check = [&](const std::vector<std::string>& names, const Channels& channels,
+                         const SpecModel& m, bool inputs) {
+    const std::vector<std::string> all = channel_names(channels);
+    for (const std::string& name : names) {
+      if (std::find(all.begin(), all.end(), name) != all.end()) continue;
+      std::vector<std::string> free;
+      for (const std::string& c : all) {
+        if (!inputs || std::find(names.begin(), names.end(), c) == names.end()) free.push_back(c);
+      }
+      const auto where = s.plant_signal_locations.find(name);
+      const std::string prefix = where == s.plant_signal_locations.end() ? "" : where->second + ": ";
+      throw InputError(fmt::format("{}model '{}' has no {} '{}'{}; its {}{}: {}", prefix, m.name,
+                                   inputs ? "input" : "output", name, did_you_mean(name, free),
+                                   inputs ? "inputs" : "outputs",
+                                   inputs && free.size() < all.size() ? " not used by another axis" : "",
+                                   fmt::join(free, ", ")));
+    }
+  };
+  for (const SpecModel& m : s.models) {
+    check(s.diagram.plant_inputs, m.model.system.inputs(), m, true);
+    check(s.diagram.plant_outputs, m.model.system.outputs(), m, false);
+  }
+}
 
 // The sections above the file layer, read into the spec; then the
 // architecture and every goal built once, so that every diagram or goal
@@ -25,6 +55,7 @@ TuningSpec assembled(SpecFile file) {
   problem_detail::parse_goal_section(root, s);
   problem_detail::parse_tuning_section(root, s);
   s.goal_context.grid = s.grid;  // the goals' frequency grid is the spec's
+  check_plant_signals(s);
   const Architecture built =
       io::rethrow_located(root.required("architecture"), [&] { return build_architecture(s); });
   make_spec_goals(s, built);

@@ -7,6 +7,7 @@
 // inside a spec are relative to the spec file.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,10 @@ struct SpecFile {
   // expand` and the sweep, which moves wn); the expanded diagram always.
   std::optional<CascadedInnerLoopSpec> template_table;
   Diagram diagram;
+  // Where each plant input and output signal is named in the file (the
+  // template's actuator/angle/rate key, the explicit plant list's entry),
+  // "file:line: key.path", so an error about one points at its line.
+  std::map<std::string, std::string> plant_signal_locations;
   // `frequency_grid:` (to_hz 0: just below Nyquist).
   FrequencyGridOptions grid;
   // The document's root, for the sections read above this layer (set by
