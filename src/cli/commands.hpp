@@ -32,5 +32,9 @@ void register_report_command(CLI::App& app);
 void register_excite_command(CLI::App& app);
 // aerotune frf (src/cli/frf_command.cpp).
 void register_frf_command(CLI::App& app);
+// aerotune blocks (src/cli/blocks_command.cpp).
+void register_blocks_command(CLI::App& app);
+// aerotune goals (src/cli/goals_command.cpp).
+void register_goals_command(CLI::App& app);
 
 }  // namespace aerotune::cli
