@@ -188,7 +188,7 @@ const std::vector<Entry>& registry() {
         }));
     e.push_back(option_entry<TunableTfBlock>(
         {TunableTfBlock::kType,
-         "H(z) = (b0 z^m + ... + bm)/(z^n + a1 z^(n-1) + ... + an), coefficients tunable",
+         "H(z) = (num0 z^m + ... + numm)/(z^n + den1 z^(n-1) + ... + denn), coefficients tunable",
          {"in"}, {"out"}, TunableTfBlock::default_parameters(), TunableTfBlock::option_info(),
          "discrete, monic denominator of order n, numerator of order m <= n\n"
          "start 0.5^n/(z - 0.5)^n; controllable canonical form, states x1..xn, poles the "

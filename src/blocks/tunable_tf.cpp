@@ -35,11 +35,11 @@ std::vector<Parameter> TunableTfBlock::default_parameters(int m, int n) {
   std::vector<Parameter> p;
   // (z - 0.5)^n = sum_i binom(n, i) (-0.5)^i z^(n - i).
   for (int i = 1; i <= n; ++i) {
-    p.push_back({fmt::format("a{}", i), binomial(n, i) * std::pow(-0.5, i), true, -1e300, 1e300, "",
+    p.push_back({fmt::format("den{}", i), binomial(n, i) * std::pow(-0.5, i), true, -1e300, 1e300, "",
                  fmt::format("denominator coefficient of z^{}", n - i)});
   }
   for (int j = 0; j <= m; ++j) {
-    p.push_back({fmt::format("b{}", j), j == m ? std::pow(0.5, n) : 0.0, true, -1e300, 1e300, "",
+    p.push_back({fmt::format("num{}", j), j == m ? std::pow(0.5, n) : 0.0, true, -1e300, 1e300, "",
                  fmt::format("numerator coefficient of z^{}", m - j)});
   }
   return p;

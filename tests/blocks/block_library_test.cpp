@@ -229,8 +229,8 @@ TEST(Mimo, MatrixGainIsItsMatrixWithVectorPorts) {
 TEST(Mimo, TunableTfIsItsRationalFunction) {
   // (0.2 z^2 - 0.1 z + 0.05)/(z^3 - 0.4 z^2 + 0.1 z - 0.02)
   const auto tf = make("tunable_tf", {{"numerator", "2", ""}, {"denominator", "3", ""}},
-                       {set("a1", -0.4), set("a2", 0.1), set("a3", -0.02), set("b0", 0.2),
-                        set("b1", -0.1), set("b2", 0.05)});
+                       {set("den1", -0.4), set("den2", 0.1), set("den3", -0.02), set("num0", 0.2),
+                        set("num1", -0.1), set("num2", 0.05)});
   for (Complex z : unit_circle_points()) {
     expect_near(response(*tf, z)(0, 0),
                 (0.2 * z * z - 0.1 * z + 0.05) / (z * z * z - 0.4 * z * z + 0.1 * z - 0.02));

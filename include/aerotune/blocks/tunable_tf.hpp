@@ -1,9 +1,10 @@
 // A discrete SISO transfer function of fixed orders with tunable
 // coefficients (as systune's tunableTF with a sample time):
-//   H(z) = (b0 z^m + b1 z^(m-1) + ... + bm) / (z^n + a1 z^(n-1) + ... + an),
+//   H(z) = (num0 z^m + num1 z^(m-1) + ... + numm) / (z^n + den1 z^(n-1) + ... + denn),
 // options `numerator` m and `denominator` n (0 <= m <= n <= 16, default
-// m = 1, n = 2). The denominator is monic, so the parameters are a1..an
-// and b0..bm, all tunable; the start is 0.5^n/(z - 0.5)^n (stable, unit DC
+// m = 1, n = 2). The denominator is monic, so the parameters are
+// den1..denn and num0..numm, all tunable (not a/b: the exported C's
+// difference-equation macros are <BLOCK>_A<k>, <BLOCK>_B<k>); the start is 0.5^n/(z - 0.5)^n (stable, unit DC
 // gain, every gradient nonzero). Realised in controllable canonical form (states x1..xn):
 // the poles are the roots of the denominator, which a controller_poles goal
 // keeps inside a region (stable, bounded frequency, minimum damping).
