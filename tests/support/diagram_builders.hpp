@@ -33,15 +33,17 @@ inline ParameterOverride tunable(const std::string& name, double v, double lower
   return o;
 }
 
-// A block of `type` at sample time ts, its ports bound to signals.
+// A block of `type` at sample time ts with its options, its ports bound to signals.
 inline BlockInstance block_instance(const std::string& type, const std::string& name,
                                     std::vector<std::string> ins, std::vector<std::string> outs,
                                     std::vector<ParameterOverride> params = {},
-                                    std::vector<double> signs = {}, double ts = 0.01) {
+                                    std::vector<double> signs = {}, double ts = 0.01,
+                                    std::vector<BlockOption> options = {}) {
   BlockSpec spec;
   spec.type = type;
   spec.name = name;
   spec.sample_time = ts;
+  spec.options = std::move(options);
   spec.parameters = std::move(params);
   spec.signs = std::move(signs);
   return {make_block(spec), std::move(ins), std::move(outs), ""};
