@@ -12,6 +12,7 @@
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/lti/hinf_norm.hpp"
 #include "aerotune/lti/interconnect.hpp"
+#include "aerotune/lti/largest_singular_value.hpp"
 #include "aerotune/lti/peak_search.hpp"
 #include "aerotune/lti/transfer_function.hpp"
 #include "goals/pieces.hpp"
@@ -21,11 +22,6 @@ namespace aerotune::goals_detail {
 namespace {
 
 using Complex = std::complex<double>;
-
-double sigma_max(const Eigen::MatrixXcd& g) {
-  if (g.rows() == 1 || g.cols() == 1) return g.norm();
-  return Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()(0);
-}
 
 // w(s) I_count as one discrete system (Tustin at ts): `count` copies.
 StateSpace weight_copies(const WeightFunction& w, int count, double ts) {
@@ -104,7 +100,7 @@ class VectorGainGoal final : public Goal {
       Eigen::MatrixXcd g;
       const auto f = [&](double w) {
         eval.at_rad_s(w, g);
-        return sigma_max(g) * inverse_bound_;
+        return largest_singular_value(g) * inverse_bound_;
       };
 
       // The grid with 0 Hz and Nyquist; its local peaks, refined.

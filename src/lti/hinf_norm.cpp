@@ -9,18 +9,13 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/frequency_response.hpp"
+#include "aerotune/lti/largest_singular_value.hpp"
 
 namespace aerotune {
 
 namespace {
 
 using Complex = std::complex<double>;
-
-double sigma_max(const Eigen::MatrixXcd& g) {
-  if (g.size() == 0) return 0.0;
-  if (g.rows() == 1 || g.cols() == 1) return g.norm();
-  return Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()(0);
-}
 
 // The continuous system of the bilinear map s = (z - 1)/(z + 1).
 void bilinear(const StateSpace& d, Eigen::MatrixXd& a, Eigen::MatrixXd& b, Eigen::MatrixXd& c,
@@ -68,9 +63,9 @@ HinfNorm hinf_norm(const StateSpace& sys, const std::vector<double>& frequencies
   Eigen::MatrixXcd g;
   // sigma_max at mapped frequency w (w = inf: D of the mapped system).
   const auto sigma_at = [&](double w) {
-    if (std::isinf(w)) return sigma_max(d.cast<Complex>());
+    if (std::isinf(w)) return largest_singular_value(d.cast<Complex>());
     eval.at_rad_s(to_own(w), g);
-    const double s = sigma_max(g);
+    const double s = largest_singular_value(g);
     if (std::isnan(s)) throw NumericalError("hinf_norm: the frequency response is not a number");
     return s;
   };
@@ -107,7 +102,7 @@ HinfNorm hinf_norm(const StateSpace& sys, const std::vector<double>& frequencies
   for (int it = 0; it < options.max_iterations && n > 0; ++it) {
     const double gamma = (1.0 + 2.0 * options.relative_tolerance) * best;
     if (!(gamma > 0.0)) break;  // a zero system
-    // H(gamma) (Bruinsma and Steinbuch 1990): gamma > sigma_max(D) here.
+    // H(gamma) (Bruinsma and Steinbuch 1990): gamma > largest_singular_value(D) here.
     const Eigen::MatrixXd r = d.transpose() * d - gamma * gamma * im;
     const Eigen::MatrixXd s = d * d.transpose() - gamma * gamma * ip;
     const Eigen::MatrixXd ri = r.inverse(), si = s.inverse();
