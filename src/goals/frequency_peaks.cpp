@@ -71,13 +71,21 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   // |x| as sqrt(norm): hypot's overflow care is not needed for a closed-loop
   // response and costs several times more.
   const auto mag = [](std::complex<double> x) { return std::sqrt(std::norm(x)); };
+  const bool subtract = measure.subtract_channel >= 0;
+  const auto response_at = [&](double w) {
+    std::complex<double> h = context.value_at(measure.channel, model, w);
+    if (subtract) h -= context.value_at(measure.subtract_channel, model, w);
+    return h;
+  };
   const auto value_at = [&](int s, double w) {
-    return mag(context.value_at(measure.channel, model, w) - measure.offset) * inverse_bound(s, w);
+    return mag(response_at(w) - measure.offset) * inverse_bound(s, w);
   };
   const std::vector<double>* grid_bound =
       measure.profile ? &context.inverse_bound_on_grid(*measure.profile) : nullptr;
   PeakScratch& scratch_space = scratch();
   const std::complex<double>* grid_h = context.grid_column(measure.channel, model);
+  const std::complex<double>* grid_sub =
+      subtract ? context.grid_column(measure.subtract_channel, model) : nullptr;
 
   // Each bound segment's sub-grid: the grid points inside it and its
   // breakpoints where they fall inside the grid's range.
@@ -100,6 +108,9 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
       if (s > 0) lo = 2.0 * M_PI * bp[s - 1];
       if (s < static_cast<int>(bp.size())) hi = 2.0 * M_PI * bp[s];
     }
+    lo = std::max(lo, measure.min_rad_s);
+    hi = std::min(hi, measure.max_rad_s);
+    if (!(lo < hi)) continue;  // the segment lies outside the band
     auto& ws = sub_w[s];
     auto& vs = sub_v[s];
     if (lo > grid.front() && lo < grid.back()) {
@@ -117,7 +128,12 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     vs.resize(at + (g1 - g0));
     double* v = vs.data() + at;
     const std::complex<double> offset = measure.offset;
-    if (grid_bound != nullptr) {
+    if (subtract) {
+      for (std::size_t g = g0; g < g1; ++g) {
+        v[g - g0] = mag(grid_h[g] - grid_sub[g] - offset) *
+                    (grid_bound != nullptr ? (*grid_bound)[g] : measure.scale);
+      }
+    } else if (grid_bound != nullptr) {
       const double* bound = grid_bound->data();
       for (std::size_t g = g0; g < g1; ++g) v[g - g0] = mag(grid_h[g] - offset) * bound[g];
     } else {
@@ -192,7 +208,7 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     result.peak_rad_s = candidates[0].w;
     result.peak_value = candidates[0].value;
   }
-  Eigen::VectorXcd dh;
+  Eigen::VectorXcd dh, dh_sub;
   fill_top_pieces(
       k, np, static_cast<int>(candidates.size()), gradient, pieces,
       [&](int i) { return candidates[i].value; },
@@ -200,6 +216,12 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
         const Candidate& c = candidates[i];
         std::complex<double> h;
         context.derivatives_at(measure.channel, model, c.w, h, dh);
+        if (subtract) {
+          std::complex<double> h_sub;
+          context.derivatives_at(measure.subtract_channel, model, c.w, h_sub, dh_sub);
+          h -= h_sub;
+          dh -= dh_sub;
+        }
         const std::complex<double> e = h - measure.offset;
         const double mag = std::abs(e);
         if (!(mag > 0.0)) return;  // |h - offset| = 0: not differentiable, zero gradient

@@ -1,8 +1,10 @@
 // The peaks of a bounded transfer entry, shared by the frequency-domain
 // goals (disk margin, sensitivity, gain):
 //   f(w) = |h(w) - offset| / B(w),   h = one model's response of a
-//   GoalContext frequency channel,
-// with B a BoundProfile (dB) or a constant. Its K largest local maxima over
+//   GoalContext frequency channel (less a second channel's, for a tracking
+//   error against a reference model),
+// with B a BoundProfile (dB) or a constant, over the grid or a band of it
+// (a loop-gain bound applies only on its side of 0 dB). Its K largest local maxima over
 // the context grid, each refined on the exact response within its bound
 // segment, are the goal's smooth pieces: a local maximum moves smoothly with
 // the parameters, and by the envelope theorem its gradient is the partial
@@ -31,6 +33,9 @@ struct ChannelMeasure {
   std::complex<double> offset = 0.0;
   const BoundProfile* profile = nullptr;  // the bound B; nullptr: constant 1 / scale
   double scale = 1.0;                     // f = scale |h - offset| when profile == nullptr
+  int subtract_channel = -1;              // >= 0: h is channel's response less this one's
+  double min_rad_s = 0.0;                 // the band measured (rad/s); the grid's ends inside it
+  double max_rad_s = std::numeric_limits<double>::infinity();
 };
 
 struct ChannelPeaks {

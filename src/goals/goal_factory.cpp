@@ -10,7 +10,8 @@ namespace aerotune {
 const std::vector<std::string>& goal_kinds() {
   static const std::vector<std::string> kinds = {
       "margins", "sensitivity", "gain", "feedforward_authority", "step_tracking", "poles",
-      "stability", "controller_poles", "actuator_use", "overshoot", "variance"};
+      "stability", "controller_poles", "actuator_use", "overshoot", "variance", "rejection",
+      "tracking", "min_loop_gain", "max_loop_gain", "loop_shape"};
   return kinds;
 }
 
@@ -28,7 +29,15 @@ const std::vector<std::string>& goal_kind_summaries() {
       "peak actuator command after a command step within a share of its range; its total "
       "variation",
       "step overshoot (%) of each axis's controlled variable",
-      "output variance for white-noise inputs (H2)"};
+      "output variance for white-noise inputs (H2)",
+      "attenuation of a disturbance entering at a named signal, under a profile (dB over "
+      "frequency)",
+      "frequency-domain tracking error to the reference model, under a profile (soft by "
+      "default)",
+      "loop gain at analysis points at least a profile where it is above 0 dB (as |S| <= 1/G)",
+      "loop gain at analysis points at most a profile where it is below 0 dB (as |T| <= G)",
+      "loop gain at analysis points shaped as a profile: min_loop_gain below its crossover, "
+      "max_loop_gain above"};
   return summaries;
 }
 
@@ -47,6 +56,11 @@ GoalConfig default_goal_config(const std::string& kind, const std::string& conte
   if (kind == kinds[8]) return ActuatorUseGoalConfig{};
   if (kind == kinds[9]) return OvershootGoalConfig{};
   if (kind == kinds[10]) return VarianceGoalConfig{};
+  if (kind == kinds[11]) return RejectionGoalConfig{};
+  if (kind == kinds[12]) return TrackingGoalConfig{};
+  if (kind == kinds[13]) return MinLoopGainGoalConfig{};
+  if (kind == kinds[14]) return MaxLoopGainGoalConfig{};
+  if (kind == kinds[15]) return LoopShapeGoalConfig{};
   throw InputError(fmt::format("{}unknown goal kind '{}'{}",
                                context.empty() ? std::string() : context + ": ", kind,
                                did_you_mean(kind, kinds)));
@@ -85,6 +99,21 @@ std::unique_ptr<Goal> make_goal(const GoalConfig& config, const Architecture& ar
     }
     std::unique_ptr<Goal> operator()(const VarianceGoalConfig& c) const {
       return make_variance_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const RejectionGoalConfig& c) const {
+      return make_rejection_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const TrackingGoalConfig& c) const {
+      return make_tracking_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const MinLoopGainGoalConfig& c) const {
+      return make_min_loop_gain_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const MaxLoopGainGoalConfig& c) const {
+      return make_max_loop_gain_goal(c, arch);
+    }
+    std::unique_ptr<Goal> operator()(const LoopShapeGoalConfig& c) const {
+      return make_loop_shape_goal(c, arch);
     }
   };
   return std::visit(Visitor{architecture}, config);

@@ -76,6 +76,15 @@ MarginsGoalConfig parse_margins(const YamlNode& g) {
   return c;
 }
 
+// A bound profile: [[frequency_hz, gain_db], ...].
+std::vector<BoundPoint> bound_points(const YamlNode& b) {
+  const Eigen::MatrixXd m = b.as_matrix(-1, 2);
+  if (m.rows() == 0) b.fail("needs at least one [frequency_hz, gain_db] point");
+  std::vector<BoundPoint> points;
+  for (int i = 0; i < m.rows(); ++i) points.push_back({m(i, 0), m(i, 1)});
+  return points;
+}
+
 SensitivityGoalConfig parse_sensitivity(const YamlNode& g) {
   g.check_keys(
       with_common({"points", "bound", "peak_db", "low_db", "low_frequency_hz", "peaks"}));
@@ -86,9 +95,7 @@ SensitivityGoalConfig parse_sensitivity(const YamlNode& g) {
     for (const char* k : {"peak_db", "low_db", "low_frequency_hz"}) {
       if (g.has(k)) g.required(k).fail("give either bound (the points) or the short form, not both");
     }
-    const Eigen::MatrixXd m = b->as_matrix(-1, 2);
-    if (m.rows() == 0) b->fail("needs at least one [frequency_hz, gain_db] point");
-    for (int i = 0; i < m.rows(); ++i) c.profile.push_back({m(i, 0), m(i, 1)});
+    c.profile = bound_points(*b);
   } else {
     c.peak_db = g.get_finite_double("peak_db", c.peak_db);
     const bool has_low = g.has("low_db"), has_f = g.has("low_frequency_hz");
@@ -278,6 +285,43 @@ VarianceGoalConfig parse_variance(const YamlNode& g) {
   return c;
 }
 
+RejectionGoalConfig parse_rejection(const YamlNode& g) {
+  g.check_keys(with_common({"disturbance", "outputs", "bound", "peaks"}));
+  RejectionGoalConfig c;
+  c.common = parse_common(g, true);
+  c.disturbance = g.required("disturbance").as_string();
+  c.outputs = string_list(g, "outputs");
+  c.profile = bound_points(g.required("bound"));
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+TrackingGoalConfig parse_tracking(const YamlNode& g) {
+  g.check_keys(with_common({"axes", "loops", "bound", "max_error", "peaks"}));
+  TrackingGoalConfig c;
+  c.common = parse_common(g, false);
+  c.axes = axis_list(g);
+  if (auto b = g.optional("bound")) {
+    if (g.has("max_error")) g.required("max_error").fail("give either bound (the points) or max_error, not both");
+    c.profile = bound_points(*b);
+  } else {
+    c.max_error = g.get_finite_double("max_error", c.max_error);
+  }
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
+template <typename Config>
+Config parse_loop_gain(const YamlNode& g) {
+  g.check_keys(with_common({"points", "bound", "peaks"}));
+  Config c;
+  c.common = parse_common(g, true);
+  c.points = string_list(g, "points");
+  c.profile = bound_points(g.required("bound"));
+  c.peaks = positive_int(g, "peaks", c.peaks);
+  return c;
+}
+
 GoalConfig parse_goal(const YamlNode& g, const TuningSpec& spec) {
   g.expect_map();
   const YamlNode kind_node = g.required("kind");
@@ -294,6 +338,11 @@ GoalConfig parse_goal(const YamlNode& g, const TuningSpec& spec) {
   if (kind == kinds[8]) return parse_actuator_use(g, spec);
   if (kind == kinds[9]) return parse_overshoot(g);
   if (kind == kinds[10]) return parse_variance(g);
+  if (kind == kinds[11]) return parse_rejection(g);
+  if (kind == kinds[12]) return parse_tracking(g);
+  if (kind == kinds[13]) return parse_loop_gain<MinLoopGainGoalConfig>(g);
+  if (kind == kinds[14]) return parse_loop_gain<MaxLoopGainGoalConfig>(g);
+  if (kind == kinds[15]) return parse_loop_gain<LoopShapeGoalConfig>(g);
   kind_node.fail(fmt::format("unknown goal kind '{}'{}", kind, did_you_mean(kind, kinds)));
 }
 

@@ -20,17 +20,21 @@ std::string error_of(const GoalConfig& config, const Architecture& arch) {
 
 TEST(GoalFactory, KindsDefaultsAndPieceCounts) {
   Architecture arch = testing::reference_architecture();
-  EXPECT_EQ(goal_kinds().size(), 11u);
+  EXPECT_EQ(goal_kinds().size(), 16u);
   EXPECT_EQ(goal_kind_summaries().size(), goal_kinds().size());
   for (const std::string& kind : goal_kinds()) {
     GoalConfig c = default_goal_config(kind);
     EXPECT_EQ(goal_kind(c), kind);
     if (kind == "poles") std::get<PolesGoalConfig>(c).min_damping = 0.5;
     if (kind == "variance") c = VarianceGoalConfig{{}, {"roll.cmd"}, {"dlat"}};
+    if (kind == "rejection") c = RejectionGoalConfig{{}, "dlat", {}, {{1.0, -10.0}}};
+    if (kind == "min_loop_gain") std::get<MinLoopGainGoalConfig>(c).profile = {{0.1, 20.0}, {1.0, 0.0}};
+    if (kind == "max_loop_gain") std::get<MaxLoopGainGoalConfig>(c).profile = {{2.0, 0.0}, {20.0, -20.0}};
+    if (kind == "loop_shape") std::get<LoopShapeGoalConfig>(c).profile = {{0.1, 20.0}, {10.0, -20.0}};
     const auto goal = make_goal(c, arch);
     EXPECT_EQ(goal->kind(), kind);
     EXPECT_EQ(goal->name(), kind == "stability" ? "stability" : kind);
-    EXPECT_EQ(goal->hard(), kind != "step_tracking") << kind;
+    EXPECT_EQ(goal->hard(), kind != "step_tracking" && kind != "tracking") << kind;
     // Only the (hard) stability goal is met first by the tuner at an unstable start.
     EXPECT_EQ(goal->stabilising(), kind == "stability") << kind;
     EXPECT_EQ(goal->models(), (std::vector<int>{0, 1, 2}));
@@ -65,6 +69,10 @@ TEST(GoalFactory, EvaluateFillsEveryPieceWithFixedCounts) {
     GoalConfig c = default_goal_config(kind);
     if (kind == "poles") std::get<PolesGoalConfig>(c).min_damping = 0.5;
     if (kind == "variance") c = VarianceGoalConfig{{}, {"roll.cmd"}, {"dlat"}};
+    if (kind == "rejection") c = RejectionGoalConfig{{}, "dlat", {}, {{1.0, -10.0}}};
+    if (kind == "min_loop_gain") std::get<MinLoopGainGoalConfig>(c).profile = {{0.1, 20.0}, {1.0, 0.0}};
+    if (kind == "max_loop_gain") std::get<MaxLoopGainGoalConfig>(c).profile = {{2.0, 0.0}, {20.0, -20.0}};
+    if (kind == "loop_shape") std::get<LoopShapeGoalConfig>(c).profile = {{0.1, 20.0}, {10.0, -20.0}};
     const auto goal = make_goal(c, arch);
     goal->evaluate(context, false, out);
     ASSERT_EQ(out.size(), 3u) << kind;

@@ -13,6 +13,11 @@
 //   actuator_use           ActuatorUseGoalConfig            yes
 //   overshoot              OvershootGoalConfig              yes
 //   variance               VarianceGoalConfig               yes
+//   rejection              RejectionGoalConfig              yes
+//   tracking               TrackingGoalConfig               no (soft)
+//   min_loop_gain          MinLoopGainGoalConfig            yes
+//   max_loop_gain          MaxLoopGainGoalConfig            yes
+//   loop_shape             LoopShapeGoalConfig              yes
 #pragma once
 
 #include <memory>
@@ -25,12 +30,15 @@
 #include "aerotune/goals/feedforward_authority_goal.hpp"
 #include "aerotune/goals/gain_goal.hpp"
 #include "aerotune/goals/goal.hpp"
+#include "aerotune/goals/loop_gain_goal.hpp"
 #include "aerotune/goals/margins_goal.hpp"
 #include "aerotune/goals/overshoot_goal.hpp"
 #include "aerotune/goals/poles_goal.hpp"
+#include "aerotune/goals/rejection_goal.hpp"
 #include "aerotune/goals/sensitivity_goal.hpp"
 #include "aerotune/goals/stability_goal.hpp"
 #include "aerotune/goals/step_tracking_goal.hpp"
+#include "aerotune/goals/tracking_goal.hpp"
 #include "aerotune/goals/variance_goal.hpp"
 
 namespace aerotune {
@@ -39,7 +47,9 @@ using GoalConfig =
     std::variant<MarginsGoalConfig, SensitivityGoalConfig, GainGoalConfig,
                  FeedforwardAuthorityGoalConfig, StepTrackingGoalConfig, PolesGoalConfig,
                  StabilityGoalConfig, ControllerPolesGoalConfig, ActuatorUseGoalConfig,
-                 OvershootGoalConfig, VarianceGoalConfig>;
+                 OvershootGoalConfig, VarianceGoalConfig, RejectionGoalConfig,
+                 TrackingGoalConfig, MinLoopGainGoalConfig, MaxLoopGainGoalConfig,
+                 LoopShapeGoalConfig>;
 
 // The kind names, in the variant's order.
 const std::vector<std::string>& goal_kinds();
