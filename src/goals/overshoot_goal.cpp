@@ -66,11 +66,13 @@ class OvershootGoal final : public Goal {
         const int row = context.time_outputs(handles[l])[0];
         const StepSimulation& sim = context.step(v.model, input);
         const Eigen::RowVectorXd y = sim.y.row(row).head(steps_ + 1);
-        if (!y.allFinite()) {
-          throw NumericalError(fmt::format(
-              "overshoot: the step response of axis '{}' on model '{}' is not finite (the closed "
-              "loop diverges)",
-              names_[l], context.architecture().model_name(v.model)));
+        if (!y.allFinite()) {  // the closed loop diverges: every piece of this axis
+          GoalPiece* pieces = v.pieces.data() + l * config_.peaks;
+          goals_detail::set_not_finite(pieces[0], np);
+          for (int i = 1; i < config_.peaks; ++i) goals_detail::set_inactive(pieces[i], np);
+          best = pieces[0].value;
+          v.where = names_[l] + ": the step response diverges";
+          continue;
         }
         std::vector<int> samples = goals_detail::peak_samples(y, config_.peaks, false);
         double y_inf = 0.0;

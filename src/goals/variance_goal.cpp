@@ -70,14 +70,16 @@ class VarianceGoal final : public Goal {
         for (std::size_t q = 0; q < cols.size(); ++q) d(r, q) = sys.d()(rows[r], cols[q]);
       }
       Eigen::MatrixXd p, q;
+      GoalPiece& piece = v.pieces[0];
       if (!stein_sum(sys.a(), b * b.transpose(), p) ||
           (gradient && !stein_sum(sys.a().transpose(), c.transpose() * c, q))) {
-        throw NumericalError(fmt::format(
-            "variance: the closed loop of model '{}' is not stable, its output variance is "
-            "unbounded",
-            context.architecture().model_name(v.model)));
+        // An unstable closed loop: the output variance is unbounded.
+        goals_detail::set_not_finite(piece, np);
+        goals_detail::finish_value(v);
+        v.where = "the closed loop is unstable: the variance is unbounded";
+        v.frequency_hz = std::numeric_limits<double>::quiet_NaN();
+        continue;
       }
-      GoalPiece& piece = v.pieces[0];
       piece.value = scale * ((c * p * c.transpose()).trace() + d.squaredNorm());
       piece.active = true;
       piece.gradient.setZero(np);

@@ -111,13 +111,18 @@ class VectorGainGoal final : public Goal {
       }
       ws.push_back(nyquist);
       std::vector<double> vs(ws.size());
-      for (std::size_t i = 0; i < ws.size(); ++i) {
+      double singular_w = -1.0;  // a frequency where the response is not a number
+      for (std::size_t i = 0; i < ws.size() && singular_w < 0.0; ++i) {
         vs[i] = f(ws[i]);
-        if (std::isnan(vs[i])) {
-          throw NumericalError(fmt::format(
-              "gain: the response {} of model '{}' is not a number at {} Hz", label_,
-              context.architecture().model_name(v.model), ws[i] / kTwoPi));
-        }
+        if (std::isnan(vs[i])) singular_w = ws[i];
+      }
+      if (singular_w >= 0.0) {  // a singular closed loop: the goal cannot be met here
+        set_not_finite(v.pieces[0], np);
+        for (int p = 1; p < config_.peaks; ++p) set_inactive(v.pieces[p], np);
+        finish_value(v);
+        v.frequency_hz = singular_w / kTwoPi;
+        v.where = fmt::format("{}: the response is not a number at {:.4g} Hz", label_, v.frequency_hz);
+        continue;
       }
       struct Candidate {
         double value, w;

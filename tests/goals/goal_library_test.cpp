@@ -319,6 +319,35 @@ TEST(GoalLibrary, TrackingIsThePeakOfTheErrorToTheReferenceModel) {
   EXPECT_THROW(make_goal(c, arch), InputError);
 }
 
+// On a closed loop so unstable that its step overflows (pole near -296 per
+// step), the time-domain goals and the variance are +inf with zero
+// gradients: a point the tuner rejects, not an error that ends the tune.
+TEST(GoalLibrary, ADivergingLoopIsInfiniteNotAnError) {
+  SmallLoopOptions o;
+  o.k = 1e4;
+  Architecture arch = small_loop(o);
+  GoalContext context(arch);
+  std::vector<std::unique_ptr<Goal>> goals;
+  ActuatorUseGoalConfig use;
+  use.axes = {"axis"};
+  use.max_total_variation = 2.0;
+  goals.push_back(make_goal(use, arch));
+  OvershootGoalConfig over;
+  over.axes = {"axis"};
+  goals.push_back(make_goal(over, arch));
+  VarianceGoalConfig var;
+  var.inputs = {"cmd"};
+  var.outputs = {"y"};
+  goals.push_back(make_goal(var, arch));
+  for (const auto& g : goals) {
+    const GoalValue v = evaluate_one(*g, context, true);
+    EXPECT_TRUE(std::isinf(v.value) && v.value > 0.0) << g->kind();
+    EXPECT_EQ(v.pieces[0].gradient.norm(), 0.0) << g->kind();
+    EXPECT_NE(v.where.find(g->kind() == "variance" ? "unstable" : "diverges"), std::string::npos)
+        << v.where;
+  }
+}
+
 // w -> z a resonance so sharp (zeta = 0.0005 at 7.3 Hz) that the 400-point
 // grid misses it: the goal reports the exact norm 1/(2 zeta sqrt(1 - zeta^2))
 // (Tustin keeps the continuous peak), not the grid's maximum.
