@@ -60,6 +60,13 @@ include(cmake/ReportAssets.cmake)  # the report page's charting library, embedde
 add_library(aerotune_library INTERFACE)
 set_target_properties(aerotune_library PROPERTIES EXPORT_NAME aerotune)
 target_link_libraries(aerotune_library INTERFACE ${AEROTUNE_ALL_MODULES})
+if(AEROTUNE_SANITIZE)
+  # A sanitized package makes its consumers sanitized too: instrumented
+  # archives need the runtimes, and code mixed with uninstrumented callers
+  # trips the allocator checks.
+  target_compile_options(aerotune_library INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(aerotune_library INTERFACE -fsanitize=address,undefined)
+endif()
 add_library(aerotune::aerotune ALIAS aerotune_library)
 
 file(GLOB AEROTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
