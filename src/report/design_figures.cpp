@@ -110,6 +110,7 @@ nlohmann::ordered_json design_figures(const TuningSpec& spec, const Architecture
           if constexpr (std::is_same_v<T, FeedforwardAuthorityGoalConfig>) return feedforward_figure(c, goal, config);
           if constexpr (std::is_same_v<T, PolesGoalConfig>) return poles_figure(c, goal, config);
           if constexpr (std::is_same_v<T, StabilityGoalConfig>) return stability_figure(c, goal, config);
+          return value_figure(c, goal, config.common, goal_kind(spec.goals[g]));
         },
         spec.goals[g]));
     for (Json& panel : figures.back()["panels"]) merge_coincident_points(panel);

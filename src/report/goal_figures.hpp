@@ -67,6 +67,8 @@ Json step_tracking_figure(FigureContext& c, int goal, const StepTrackingGoalConf
 Json feedforward_figure(FigureContext& c, int goal, const FeedforwardAuthorityGoalConfig& config);
 Json poles_figure(FigureContext& c, int goal, const PolesGoalConfig& config);
 Json stability_figure(FigureContext& c, int goal, const StabilityGoalConfig& config);
+// Any other goal kind: its value on each model against the bound.
+Json value_figure(FigureContext& c, int goal, const GoalCommon& common, const std::string& kind);
 Json loop_figure(FigureContext& c, const std::string& point);
 
 }  // namespace aerotune::report_detail

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aerotune/goals/actuator_use_goal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -304,6 +306,36 @@ TEST(DesignFigures, PolesFigureMarksTheWorstPoleAndDrawsEveryBound) {
   for (std::size_t k = 0; k < circle["x"].size(); ++k) {
     EXPECT_NEAR(std::hypot(circle["x"][k].get<double>(), circle["y"][k].get<double>()), 60.0, 1e-3) << k;
   }
+}
+
+// A goal kind the report has no dedicated view of (here actuator_use): a
+// figure of its value on each model, the points at the goal's own values.
+TEST(DesignFigures, AnyOtherGoalKindShowsItsValuePerModel) {
+  TuningSpec spec = reference_spec();
+  ActuatorUseGoalConfig use;
+  use.common.name = "use";
+  use.axes = {"roll"};
+  use.step_size = 0.3;
+  spec.goals.push_back(use);
+  const ReferenceReport& rr = reference_report();
+  const GoalEvaluation goals = evaluate_spec_goals(spec, rr.arch, make_spec_goals(spec, rr.arch));
+  const Json figures = design_figures(spec, rr.arch, goals, rr.analysis);
+  const int goal = static_cast<int>(spec.goals.size()) - 1;
+  const Json& figure = figures.at(static_cast<std::size_t>(goal));
+  EXPECT_EQ(figure["title"], "use");
+  const Json& panel = figure["panels"].at(0);
+  const std::vector<Json> points = series_of(panel, "worst");
+  ASSERT_EQ(points.size(), 3u);  // one per model
+  int checked = 0;
+  for (const Json& w : points) {
+    for (const GoalReport& r : goals.goals) {
+      if (r.goal != goal || r.model_name != w["name"].get<std::string>()) continue;
+      EXPECT_NEAR(w["y"][0].get<double>(), r.value, 1e-5 * std::abs(r.value));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 3);
+  EXPECT_DOUBLE_EQ(series_of(panel, "bound").at(0)["y"][0].get<double>(), 1.0);
 }
 
 TEST(DesignFigures, BodeMarkersAreTheAnalysisCrossovers) {
