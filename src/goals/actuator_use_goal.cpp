@@ -89,8 +89,7 @@ class ActuatorUseGoal final : public Goal {
         const Eigen::RowVectorXd y = sim.y.row(row).head(steps_ + 1);
         if (!y.allFinite()) {  // the closed loop diverges: every piece of this axis
           GoalPiece* pieces = v.pieces.data() + l * per_axis();
-          goals_detail::set_not_finite(pieces[0], np);
-          for (int i = 1; i < per_axis(); ++i) goals_detail::set_inactive(pieces[i], np);
+          goals_detail::set_diverged(pieces, per_axis(), np);
           best = pieces[0].value;
           v.where = names_[l] + ": the step response diverges";
           continue;

@@ -8,6 +8,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/goals/goal_context.hpp"
 #include "goals/pieces.hpp"
+#include "goals/step_peaks.hpp"
 
 namespace aerotune {
 
@@ -85,44 +86,27 @@ class FeedforwardAuthorityGoal final : public Goal {
         const auto y = sim.y.row(row).head(steps_ + 1);
         if (!y.allFinite()) {  // the closed loop diverges: every piece of this axis
           GoalPiece* pieces = v.pieces.data() + l * per_loop();
-          goals_detail::set_not_finite(pieces[0], np);
-          for (int i = 1; i < per_loop(); ++i) goals_detail::set_inactive(pieces[i], np);
+          goals_detail::set_diverged(pieces, per_loop(), np);
           best = pieces[0].value;
           best_where = names_[l] + ": the step response diverges";
           continue;
         }
-        // Local maxima of |y_k|: above the left neighbour, not below the right one.
-        samples.clear();
-        for (int k = 0; k <= steps_; ++k) {
-          const double a = std::abs(y(k));
-          const bool left_ok = k == 0 || a > std::abs(y(k - 1));
-          const bool right_ok = k == steps_ || a >= std::abs(y(k + 1));
-          if (left_ok && right_ok) samples.push_back(k);
-        }
-        std::stable_sort(samples.begin(), samples.end(),
-                         [&](int a, int b) { return std::abs(y(a)) > std::abs(y(b)); });
-        if (static_cast<int>(samples.size()) > config_.peaks) samples.resize(config_.peaks);
+        goals_detail::peak_samples(y, config_.peaks, true, samples);
         if (gradient && !samples.empty()) {
           context.step_sample_gradients(v.model, input, row, samples, sample_gradients);
         }
         GoalPiece* pieces = v.pieces.data() + l * per_loop();
-        for (int i = 0; i < config_.peaks; ++i) {
-          GoalPiece& piece = pieces[i];
-          if (i >= static_cast<int>(samples.size())) {
-            goals_detail::set_inactive(piece, np);
-            continue;
-          }
-          const double yk = y(samples[i]);
-          piece.value = std::abs(yk) * scale;
-          piece.active = true;
-          piece.gradient.setZero(np);
-          if (gradient && yk != 0.0) {
-            piece.gradient = sample_gradients.col(i) * (yk > 0 ? scale : -scale);
-          }
-          if (piece.value > best) {
-            best = piece.value;
-            best_where = fmt::format("{} at t = {:.3g} s", names_[l], samples[i] * context.sample_time());
-          }
+        goals_detail::fill_top_pieces(
+            config_.peaks, np, static_cast<int>(samples.size()), gradient, pieces,
+            [&](int i) { return std::abs(y(samples[i])) * scale; },
+            [&](int i, Eigen::VectorXd& g) {
+              const double yk = y(samples[i]);
+              if (yk != 0.0) g = sample_gradients.col(i) * (yk > 0 ? scale : -scale);
+            });
+        // Largest first: the first piece is this axis's worst peak.
+        if (!samples.empty() && pieces[0].value > best) {
+          best = pieces[0].value;
+          best_where = fmt::format("{} at t = {:.3g} s", names_[l], samples[0] * context.sample_time());
         }
         if (config_.include_final_value) {
           GoalPiece& piece = pieces[config_.peaks];

@@ -68,8 +68,7 @@ class OvershootGoal final : public Goal {
         const Eigen::RowVectorXd y = sim.y.row(row).head(steps_ + 1);
         if (!y.allFinite()) {  // the closed loop diverges: every piece of this axis
           GoalPiece* pieces = v.pieces.data() + l * config_.peaks;
-          goals_detail::set_not_finite(pieces[0], np);
-          for (int i = 1; i < config_.peaks; ++i) goals_detail::set_inactive(pieces[i], np);
+          goals_detail::set_diverged(pieces, config_.peaks, np);
           best = pieces[0].value;
           v.where = names_[l] + ": the step response diverges";
           continue;

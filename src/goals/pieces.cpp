@@ -17,6 +17,11 @@ void set_not_finite(GoalPiece& piece, int n) {
   piece.gradient.setZero(n);
 }
 
+void set_diverged(GoalPiece* pieces, int count, int n) {
+  set_not_finite(pieces[0], n);
+  for (int i = 1; i < count; ++i) set_inactive(pieces[i], n);
+}
+
 void finish_value(GoalValue& value) {
   double best = 0.0;
   bool any = false;

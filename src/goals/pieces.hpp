@@ -15,6 +15,9 @@ void set_inactive(GoalPiece& piece, int n);
 // +inf, active, zero gradient of size n. The goal cannot be met there; the
 // tuner rejects such a point, and a report shows the value as infinite.
 void set_not_finite(GoalPiece& piece, int n);
+// The `count` pieces of one diverging response: the first not finite, the
+// rest inactive, so that the response counts once.
+void set_diverged(GoalPiece* pieces, int count, int n);
 
 // Fills value.value (max over active pieces, 0 when none), for reports.
 void finish_value(GoalValue& value);

@@ -1,5 +1,6 @@
 // Local maxima of a sampled step response, shared by the time-domain goals
-// that bound a peak (actuator_use, overshoot). Private to src/goals.
+// that bound a peak (feedforward_authority, actuator_use, overshoot).
+// Private to src/goals.
 #pragma once
 
 #include <Eigen/Dense>
@@ -10,14 +11,17 @@
 namespace aerotune::goals_detail {
 
 // The samples k of the `count` largest local maxima of f(y_k) (f = |.| when
-// `absolute`, else the identity), largest first: above the left neighbour,
-// not below the right one (the ends with their single neighbour). A local
-// maximum moves smoothly with the parameters while it stays one.
-inline std::vector<int> peak_samples(const Eigen::Ref<const Eigen::RowVectorXd>& y, int count,
-                                     bool absolute) {
+// `absolute`, else the identity), largest first, into `samples`: above the
+// left neighbour, not below the right one (the ends with their single
+// neighbour). A local maximum moves smoothly with the parameters while it
+// stays one. `y` is any row or vector expression (a row of the step
+// simulation, uncopied); `samples` keeps its capacity across calls.
+template <typename Derived>
+void peak_samples(const Eigen::DenseBase<Derived>& y, int count, bool absolute,
+                  std::vector<int>& samples) {
   const auto f = [&](Eigen::Index k) { return absolute ? std::abs(y(k)) : y(k); };
   const Eigen::Index last = y.size() - 1;
-  std::vector<int> samples;
+  samples.clear();
   for (Eigen::Index k = 0; k <= last; ++k) {
     const bool left_ok = k == 0 || f(k) > f(k - 1);
     const bool right_ok = k == last || f(k) >= f(k + 1);
@@ -25,6 +29,12 @@ inline std::vector<int> peak_samples(const Eigen::Ref<const Eigen::RowVectorXd>&
   }
   std::stable_sort(samples.begin(), samples.end(), [&](int a, int b) { return f(a) > f(b); });
   if (static_cast<int>(samples.size()) > count) samples.resize(count);
+}
+
+template <typename Derived>
+std::vector<int> peak_samples(const Eigen::DenseBase<Derived>& y, int count, bool absolute) {
+  std::vector<int> samples;
+  peak_samples(y, count, absolute, samples);
   return samples;
 }
 
