@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "problem/sections.hpp"
@@ -157,6 +158,20 @@ GainGoalConfig parse_gain(const YamlNode& g) {
   return c;
 }
 
+// The actuator range of a goal: the template's, unless the goal gives one.
+void actuator_range(const YamlNode& g, const TuningSpec& spec, double& lower, double& upper) {
+  if (spec.template_table) {
+    lower = spec.template_table->actuator_lower;
+    upper = spec.template_table->actuator_upper;
+  }
+  if (auto r = g.optional("actuator_range")) {
+    const std::vector<double> range = r->as_finite_double_vector();
+    if (range.size() != 2) r->fail("expected [lower, upper]");
+    lower = range[0];
+    upper = range[1];
+  }
+}
+
 FeedforwardAuthorityGoalConfig parse_feedforward_authority(const YamlNode& g,
                                                            const TuningSpec& spec) {
   g.check_keys(with_common({"axes", "loops", "step_size", "fraction", "actuator_range", "horizon_s",
@@ -167,16 +182,7 @@ FeedforwardAuthorityGoalConfig parse_feedforward_authority(const YamlNode& g,
   c.step_size = g.get_finite_double("step_size", c.step_size);
   c.fraction = g.get_finite_double("fraction", c.fraction);
   // The template's actuator range unless the goal gives its own.
-  if (spec.template_table) {
-    c.actuator_lower = spec.template_table->actuator_lower;
-    c.actuator_upper = spec.template_table->actuator_upper;
-  }
-  if (auto r = g.optional("actuator_range")) {
-    const std::vector<double> range = r->as_finite_double_vector();
-    if (range.size() != 2) r->fail("expected [lower, upper]");
-    c.actuator_lower = range[0];
-    c.actuator_upper = range[1];
-  }
+  actuator_range(g, spec, c.actuator_lower, c.actuator_upper);
   c.horizon_s = g.get_finite_double("horizon_s", c.horizon_s);
   c.include_final_value = g.get_bool("include_final_value", c.include_final_value);
   c.peaks = positive_int(g, "peaks", c.peaks);
@@ -193,17 +199,23 @@ StepTrackingGoalConfig parse_step_tracking(const YamlNode& g) {
   return c;
 }
 
+// The pole bounds the poles and controller_poles goals share.
+template <typename Config>
+void parse_pole_bounds(const YamlNode& g, Config& c) {
+  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
+  c.min_damping = g.get_finite_double("min_damping", c.min_damping);
+  if (g.has("max_frequency_hz")) {
+    c.max_frequency_rad_s = kTwoPi * g.required("max_frequency_hz").as_finite_double();
+  }
+  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
+  c.poles = positive_int(g, "poles", c.poles);
+}
+
 PolesGoalConfig parse_poles(const YamlNode& g) {
   g.check_keys(with_common({"min_decay", "min_damping", "max_frequency_hz", "decay_scale", "poles"}));
   PolesGoalConfig c;
   c.common = parse_common(g, true);
-  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
-  c.min_damping = g.get_finite_double("min_damping", c.min_damping);
-  if (g.has("max_frequency_hz")) {
-    c.max_frequency_rad_s = 2.0 * M_PI * g.required("max_frequency_hz").as_finite_double();
-  }
-  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
-  c.poles = positive_int(g, "poles", c.poles);
+  parse_pole_bounds(g, c);
   return c;
 }
 
@@ -219,31 +231,12 @@ StabilityGoalConfig parse_stability(const YamlNode& g) {
 }
 
 // A range [lower, upper] from `key`, or the template's actuator range.
-void actuator_range(const YamlNode& g, const TuningSpec& spec, double& lower, double& upper) {
-  if (spec.template_table) {
-    lower = spec.template_table->actuator_lower;
-    upper = spec.template_table->actuator_upper;
-  }
-  if (auto r = g.optional("actuator_range")) {
-    const std::vector<double> range = r->as_finite_double_vector();
-    if (range.size() != 2) r->fail("expected [lower, upper]");
-    lower = range[0];
-    upper = range[1];
-  }
-}
-
 ControllerPolesGoalConfig parse_controller_poles(const YamlNode& g) {
   g.check_keys(with_common({"blocks", "min_decay", "min_damping", "max_frequency_hz", "decay_scale", "poles"}));
   ControllerPolesGoalConfig c;
   c.common = parse_common(g, true);
   c.blocks = string_list(g, "blocks");
-  c.min_decay = g.get_finite_double("min_decay", c.min_decay);
-  c.min_damping = g.get_finite_double("min_damping", c.min_damping);
-  if (g.has("max_frequency_hz")) {
-    c.max_frequency_rad_s = 2.0 * M_PI * g.required("max_frequency_hz").as_finite_double();
-  }
-  c.decay_scale = g.get_finite_double("decay_scale", c.decay_scale);
-  c.poles = positive_int(g, "poles", c.poles);
+  parse_pole_bounds(g, c);
   return c;
 }
 
