@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
@@ -43,7 +44,7 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
   if (!d.analysis_points.empty()) {
     ClosedLoopFrequencyResponse fr(arch, d.analysis_points, d.analysis_points, options.grid_rad_s);
     std::vector<Eigen::MatrixXcd> s;
-    const double nyquist = M_PI / ts;
+    const double nyquist = kPi / ts;
     for (std::size_t i = 0; i < d.analysis_points.size(); ++i) {
       for (int m = 0; m < arch.num_models(); ++m) {
         LoopAnalysis la;

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "architecture/block_responses.hpp"
 #include "architecture/controller_program.hpp"
@@ -59,7 +60,7 @@ std::vector<int> measured_signals(const Architecture& arch, const std::vector<st
 }
 
 std::vector<double> checked_grid(const Architecture& arch, std::vector<double> grid) {
-  const double nyquist = M_PI / arch.sample_time();
+  const double nyquist = kPi / arch.sample_time();
   for (double w : grid) {
     if (!(w > 0.0) || !(w < nyquist)) {
       throw InputError(fmt::format("frequency grid: {} rad/s is outside (0, Nyquist = {} rad/s)", w,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 
 namespace aerotune {
@@ -87,7 +88,7 @@ double BoundProfile::gain_db(double f) const {
 }
 
 double BoundProfile::gain_at_rad_s(double w) const {
-  return std::pow(10.0, gain_db(w / (2.0 * M_PI)) / 20.0);
+  return std::pow(10.0, gain_db(w / kTwoPi) / 20.0);
 }
 
 }  // namespace aerotune

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/peak_search.hpp"
 
@@ -61,7 +62,7 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
   const std::vector<double>& grid = context.grid_rad_s();
   const int np = context.num_tunables();
   const int num_segments = measure.profile ? measure.profile->num_segments() : 1;
-  const double to_hz = 1.0 / (2.0 * M_PI);
+  const double to_hz = 1.0 / kTwoPi;
 
   // Inverse bound of segment s at w (linear): f = |h - offset| * inverse_bound.
   const auto inverse_bound = [&](int s, double w) {
@@ -105,8 +106,8 @@ ChannelPeaks channel_peak_pieces(GoalContext& context, const ChannelMeasure& mea
     double lo = 0.0, hi = std::numeric_limits<double>::infinity();
     if (measure.profile) {
       const auto& bp = measure.profile->breakpoints_hz();
-      if (s > 0) lo = 2.0 * M_PI * bp[s - 1];
-      if (s < static_cast<int>(bp.size())) hi = 2.0 * M_PI * bp[s];
+      if (s > 0) lo = kTwoPi * bp[s - 1];
+      if (s < static_cast<int>(bp.size())) hi = kTwoPi * bp[s];
     }
     lo = std::max(lo, measure.min_rad_s);
     hi = std::min(hi, measure.max_rad_s);

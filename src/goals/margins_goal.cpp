@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/margins.hpp"
 #include "goals/frequency_peaks.hpp"
@@ -14,7 +15,6 @@ namespace aerotune {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kDegPerRad = 180.0 / M_PI;
 constexpr double kDbPerNeper = 20.0 / M_LN10;  // dB per unit of ln|L|
 
 class MarginsGoal final : public Goal {
@@ -94,7 +94,7 @@ class MarginsGoal final : public Goal {
   goals_detail::ChannelPeaks classical_pieces(GoalContext& context, int channel, int model,
                                               bool gradient, GoalPiece* pieces) const {
     const double ts = context.sample_time();
-    const double nyquist = M_PI / ts;
+    const double nyquist = kPi / ts;
     const int np = context.num_tunables();
     const auto loop = [&](double w) -> cd {
       const cd s = context.value_at(channel, model, w);
@@ -163,7 +163,7 @@ class MarginsGoal final : public Goal {
         dmargin = -kDbPerNeper * (lp.real() + lw.real() * dw);
       } else {
         const double dw = (t.band_edge || lw.real() == 0.0) ? 0.0 : -lp.real() / lw.real();
-        dmargin = kDegPerRad * (lp.imag() + lw.imag() * dw);
+        dmargin = kRadToDeg * (lp.imag() + lw.imag() * dw);
       }
       const double required = t.phase_crossover ? config_.gain_margin_db : config_.phase_margin_deg;
       const double m = t.margin;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/ident/describing_function.hpp"
 #include "aerotune/ident/noise.hpp"
@@ -78,7 +79,7 @@ void observe(const RelayExperiment& e, Eigen::Index begin, Eigen::Index end, int
   const Eigen::Index last = rising.back();
   seg.observed = true;
   seg.periods = have - 1;
-  seg.frequency_rad_s = 2.0 * 3.14159265358979323846 * seg.periods /
+  seg.frequency_rad_s = kTwoPi * seg.periods /
                         (static_cast<double>(last - first) * e.sample_time);
   const auto window = e.y.segment(first, last - first);
   seg.amplitude = 0.5 * (window.maxCoeff() - window.minCoeff());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "aerotune/core/constants.hpp"
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/lti/step_metrics.hpp"
@@ -94,7 +95,7 @@ class SweepRunner {
       axis.wn = wn_parameter(loops[loop]);
       axis.start_hz = std::isnan(options_.from_hz) ? best_.parameter_values()[axis.wn]
                                                    : options_.from_hz;
-      axis.step_size = has_angle(name) ? options_.step_deg * M_PI / 180.0 : options_.rate_step;
+      axis.step_size = has_angle(name) ? options_.step_deg * kPi / 180.0 : options_.rate_step;
       axes_.push_back(axis);
     }
   }
