@@ -71,6 +71,7 @@ struct Architecture::Impl {
   std::vector<ParameterRef> params;
   std::unordered_map<std::string, int> param_lookup;
   std::vector<Architecture::OutputPort> time_order, freq_order;
+  std::vector<std::pair<int, int>> algebraic_loops;
 
   int intern(const std::string& name) {
     auto it = signal_lookup.find(name);
@@ -276,26 +277,37 @@ void Architecture::Impl::order_blocks() {
     const Block& blk = *diagram.blocks[p.block].block;
     return blk.name() + "." + blk.outputs()[p.port].name;
   };
-  // Kahn's algorithm over `active` nodes; node q's predecessors are the
-  // producers of the inputs it depends on. Deterministic: always the lowest
-  // ready index, so an unconstrained diagram keeps its written order.
-  const auto sort = [&](const std::vector<bool>& active,
-                        const std::vector<DependencePattern>& block_pattern, const char* what) {
+  // Edges q -> r where node r depends on node q: the producers of the
+  // inputs r depends on. `with_plant_feedthrough` false leaves out the
+  // plant's own u -> y dependence.
+  const auto edges = [&](const std::vector<bool>& active,
+                         const std::vector<DependencePattern>& block_pattern,
+                         bool with_plant_feedthrough) {
     std::vector<std::vector<int>> succ(nn);
-    std::vector<int> indegree(nn, 0);
     for (int q = 0; q < nn; ++q) {
       if (!active[q]) continue;
       const Port& p = nodes[q];
-      const std::vector<int>& ins = p.block == Architecture::kPlantNode ? plant_in_sig : block_in[p.block];
+      const bool at_plant = p.block == Architecture::kPlantNode;
+      if (at_plant && !with_plant_feedthrough) continue;
+      const std::vector<int>& ins = at_plant ? plant_in_sig : block_in[p.block];
       for (std::size_t i = 0; i < ins.size(); ++i) {
-        const bool dep = p.block == Architecture::kPlantNode ? plant_feed(p.port, i)
-                                                              : block_pattern[p.block](p.port, i);
+        const bool dep = at_plant ? plant_feed(p.port, i) : block_pattern[p.block](p.port, i);
         if (!dep) continue;
         const int from = node_of_signal(ins[i]);
         if (from < 0 || !active[from]) continue;
         succ[from].push_back(q);
-        ++indegree[q];
       }
+    }
+    return succ;
+  };
+  // Kahn's algorithm over `active` nodes. Deterministic: always the lowest
+  // ready index, so an unconstrained diagram keeps its written order. A
+  // cycle is an InputError naming it.
+  const auto sort = [&](const std::vector<bool>& active,
+                        const std::vector<std::vector<int>>& succ, const char* what) {
+    std::vector<int> indegree(nn, 0);
+    for (int q = 0; q < nn; ++q) {
+      for (int r : succ[q]) ++indegree[r];
     }
     std::vector<Port> order;
     std::vector<bool> done(nn, false);
@@ -324,18 +336,67 @@ void Architecture::Impl::order_blocks() {
     }
     return order;
   };
+  const auto node_index = [&](const Port& p) {
+    return p.block == Architecture::kPlantNode ? first_node[nb] + p.port
+                                               : first_node[p.block] + p.port;
+  };
 
   std::vector<DependencePattern> feed(nb), dep(nb);
   for (int b = 0; b < nb; ++b) {
     feed[b] = feedthrough_pattern(*diagram.blocks[b].block);
     dep[b] = dependence_pattern(*diagram.blocks[b].block);
   }
-  time_order = sort(std::vector<bool>(nn, true), feed,
-                    "algebraic loop (every block output on it depends on its input at the same "
-                    "instant)");
+  const std::vector<bool> all(nn, true);
+  // Inside the controller a loop of direct feedthrough has no solution the
+  // controller could compute sample by sample: refused.
+  const std::vector<Port> controller_order =
+      sort(all, edges(all, feed, false),
+           "algebraic loop (every block output on it depends on its input at the same "
+           "instant)");
+  // Through the plant's direct feedthrough (a Tustin-discretised plant and
+  // a static or proper controller) a loop is solved jointly: each strongly
+  // connected component becomes one step of the time order, its ports in
+  // the controller's own order.
+  const std::vector<std::vector<int>> succ = edges(all, feed, true);
+  const std::vector<int> component = strongly_connected_components(succ);
+  const int nc = component.empty() ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+  std::vector<std::vector<int>> members(nc);
+  std::vector<bool> self_loop(nc, false);
+  for (int q = 0; q < nn; ++q) {
+    for (int r : succ[q]) self_loop[component[q]] = self_loop[component[q]] || r == q;
+  }
+  for (const Port& p : controller_order) members[component[node_index(p)]].push_back(node_index(p));
+  std::vector<std::vector<int>> component_succ(nc);
+  for (int q = 0; q < nn; ++q) {
+    for (int r : succ[q]) {
+      if (component[q] != component[r]) component_succ[component[q]].push_back(component[r]);
+    }
+  }
+  std::vector<int> indegree(nc, 0);
+  for (int c = 0; c < nc; ++c) {
+    for (int r : component_succ[c]) ++indegree[r];
+  }
+  // Components are numbered by lowest node: picking the lowest ready one
+  // gives today's order when there is no loop.
+  time_order.clear();
+  algebraic_loops.clear();
+  std::vector<bool> emitted(nc, false);
+  for (int step = 0; step < nc; ++step) {
+    int pick = -1;
+    for (int c = 0; c < nc && pick < 0; ++c) {
+      if (!emitted[c] && indegree[c] == 0) pick = c;
+    }
+    emitted[pick] = true;
+    const int begin = static_cast<int>(time_order.size());
+    for (int q : members[pick]) time_order.push_back(nodes[q]);
+    if (members[pick].size() > 1 || self_loop[pick]) {
+      algebraic_loops.push_back({begin, static_cast<int>(time_order.size())});
+    }
+    for (int r : component_succ[pick]) --indegree[r];
+  }
   std::vector<bool> controller(nn, false);
   for (int q = 0; q < first_node[nb]; ++q) controller[q] = true;
-  freq_order = sort(controller, dep,
+  freq_order = sort(controller, edges(controller, dep, true),
                     "feedback loop inside the controller that does not pass through the plant "
                     "(not supported by the frequency-domain evaluation)");
 }
@@ -373,6 +434,7 @@ Architecture& Architecture::operator=(const Architecture& other) {
   impl->param_lookup = o.param_lookup;
   impl->time_order = o.time_order;
   impl->freq_order = o.freq_order;
+  impl->algebraic_loops = o.algebraic_loops;
   impl_ = std::move(impl);
   return *this;
 }
@@ -481,6 +543,9 @@ bool Architecture::is_exogenous(int signal) const {
 
 const std::vector<Architecture::OutputPort>& Architecture::time_order() const {
   return impl_->time_order;
+}
+const std::vector<std::pair<int, int>>& Architecture::algebraic_loops() const {
+  return impl_->algebraic_loops;
 }
 const std::vector<Architecture::OutputPort>& Architecture::frequency_order() const {
   return impl_->freq_order;

@@ -1,6 +1,7 @@
 #include "architecture/structure.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include "aerotune/lti/state_graph.hpp"
 
@@ -96,6 +97,62 @@ std::vector<int> find_cycle(const std::vector<int>& nodes,
     }
   }
   return {};
+}
+
+std::vector<int> strongly_connected_components(const std::vector<std::vector<int>>& succ) {
+  const int n = static_cast<int>(succ.size());
+  // Pass 1: nodes in order of DFS completion.
+  std::vector<int> finished;
+  std::vector<char> seen(n, 0);
+  for (int start = 0; start < n; ++start) {
+    if (seen[start]) continue;
+    std::vector<std::pair<int, std::size_t>> stack{{start, 0}};
+    seen[start] = 1;
+    while (!stack.empty()) {
+      auto& [q, next] = stack.back();
+      if (next < succ[q].size()) {
+        const int r = succ[q][next++];
+        if (!seen[r]) {
+          seen[r] = 1;
+          stack.push_back({r, 0});
+        }
+      } else {
+        finished.push_back(q);
+        stack.pop_back();
+      }
+    }
+  }
+  // Pass 2: on the reversed graph, in reverse completion order.
+  std::vector<std::vector<int>> pred(n);
+  for (int q = 0; q < n; ++q) {
+    for (int r : succ[q]) pred[r].push_back(q);
+  }
+  std::vector<int> raw(n, -1);
+  int count = 0;
+  for (auto it = finished.rbegin(); it != finished.rend(); ++it) {
+    if (raw[*it] >= 0) continue;
+    std::vector<int> stack{*it};
+    raw[*it] = count;
+    while (!stack.empty()) {
+      const int q = stack.back();
+      stack.pop_back();
+      for (int r : pred[q]) {
+        if (raw[r] < 0) {
+          raw[r] = count;
+          stack.push_back(r);
+        }
+      }
+    }
+    ++count;
+  }
+  // Renumber by lowest node, so the numbering depends on the graph only.
+  std::vector<int> renumber(count, -1), component(n);
+  int next_id = 0;
+  for (int q = 0; q < n; ++q) {
+    if (renumber[raw[q]] < 0) renumber[raw[q]] = next_id++;
+    component[q] = renumber[raw[q]];
+  }
+  return component;
 }
 
 }  // namespace aerotune

@@ -25,4 +25,10 @@ DependencePattern dependence_pattern(const Block& block);
 std::vector<int> find_cycle(const std::vector<int>& nodes,
                             const std::function<std::vector<int>(int)>& next);
 
+// Strongly connected components of the graph on nodes 0..n-1 with successor
+// lists `succ`: the component index of every node, components numbered in
+// order of their lowest node. Iterative (Kosaraju), so a long chain cannot
+// exhaust the stack.
+std::vector<int> strongly_connected_components(const std::vector<std::vector<int>>& succ);
+
 }  // namespace aerotune

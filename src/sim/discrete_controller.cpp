@@ -34,20 +34,6 @@ DiscreteController::DiscreteController(const Architecture& arch) : ts_(arch.samp
   for (const auto& port : arch.time_order()) {
     if (port.block != Architecture::kPlantNode) order_.push_back(port);
   }
-  // Plant outputs must be known at the start of a sample.
-  for (int m = 0; m < arch.num_models(); ++m) {
-    const StateSpace& p = arch.plant(m).realization();
-    for (int j : arch.plant_output_channels(m)) {
-      for (int i : arch.plant_input_channels(m)) {
-        if (p.d()(j, i) != 0.0) {
-          throw InputError(fmt::format(
-              "model '{}': output '{}' depends on input '{}' at the same instant (D != 0); the "
-              "controller cannot be stepped ahead of the plant",
-              arch.model_name(m), p.outputs()[j].name, p.inputs()[i].name));
-        }
-      }
-    }
-  }
   for (const auto& name : d.inputs) exogenous_signals_.push_back(arch.signal_index(name));
   measurement_signals_ = arch.plant_output_signals();
   actuator_signals_ = arch.plant_input_signals();

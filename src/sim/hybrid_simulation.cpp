@@ -205,6 +205,26 @@ HybridSimulationResult simulate_hybrid(const Architecture& arch, int model,
   DiscreteController ctrl(arch);
   const auto& in_ch = arch.plant_input_channels(model);
   const auto& out_ch = arch.plant_output_channels(model);
+  // The controller reads its measurements at t_k, before it computes the
+  // command of the sample: a measurement with direct feedthrough from a
+  // plant input would need that command first.
+  std::vector<char> read(arch.num_signals(), 0);
+  for (std::size_t b = 0; b < d.blocks.size(); ++b) {
+    for (int s : arch.block_input_signals(static_cast<int>(b))) {
+      if (s >= 0) read[s] = 1;
+    }
+  }
+  for (std::size_t k = 0; k < out_ch.size(); ++k) {
+    if (!read[arch.plant_output_signals()[k]]) continue;
+    for (int i : in_ch) {
+      if (plant.d()(out_ch[k], i) != 0.0) {
+        throw InputError(fmt::format(
+            "model '{}': the measured output '{}' depends on input '{}' at the same instant "
+            "(D != 0); the controller cannot be stepped ahead of the plant",
+            arch.model_name(model), plant.outputs()[out_ch[k]].name, plant.inputs()[i].name));
+      }
+    }
+  }
 
   HybridSimulationResult r;
   r.points_per_sample = per;

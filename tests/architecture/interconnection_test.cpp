@@ -31,18 +31,7 @@ ParameterOverride value(const std::string& name, double v, bool tunable = true) 
   return testing::parameter(name, v, tunable);
 }
 
-// r -> (+) -> k -> u -> plant -> y, e = r - y.
-Diagram unity_feedback(double k) {
-  Diagram d;
-  d.sample_time = kTs;
-  d.inputs = {"r"};
-  d.plant_inputs = {"u"};
-  d.plant_outputs = {"y"};
-  d.analysis_points = {"u"};
-  d.blocks.push_back(block_instance("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}));
-  d.blocks.push_back(block_instance("gain", "k", {"e"}, {"u"}, {value("k", k)}));
-  return d;
-}
+Diagram unity_feedback(double k) { return testing::unity_feedback(k, kTs); }
 
 Architecture unity_loop(double a, double k) {
   std::vector<std::unique_ptr<Block>> plants;
@@ -148,29 +137,7 @@ TEST(Interconnection, ClosedLoopRealizationDerivativesMatchFiniteDifferences) {
   for (int i : arch.tunable_parameters()) arch.set_parameter(i, u01(rng));
   const std::vector<std::string> inputs = {"roll.cmd", "heave.cmd", "dped"};
   const std::vector<std::string> outputs = {"phi", "roll.u_ff", "dcol", "roll.ref"};
-  ClosedLoopDerivatives der;
-  for (int i = 0; i < arch.num_parameters(); ++i) der.parameters.push_back(i);
-  arch.closed_loop(1, inputs, outputs, &der);
-  for (std::size_t j = 0; j < der.parameters.size(); ++j) {
-    const int p = der.parameters[j];
-    const double x0 = arch.parameter(p).value;
-    const double h = 1e-6 * std::max(1.0, std::abs(x0));
-    arch.set_parameter(p, x0 + h);
-    const StateSpace plus = arch.closed_loop(1, inputs, outputs);
-    arch.set_parameter(p, x0 - h);
-    const StateSpace minus = arch.closed_loop(1, inputs, outputs);
-    arch.set_parameter(p, x0);
-    const auto check = [&](const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& fd,
-                           const char* which) {
-      const double scale = std::max(1e-8, fd.norm());
-      EXPECT_LT((analytic - fd).norm() / scale, 1e-6)
-          << which << " wrt " << arch.parameter_ref(p).name;
-    };
-    check(der.derivatives[j].da, (plus.a() - minus.a()) / (2 * h), "A");
-    check(der.derivatives[j].db, (plus.b() - minus.b()) / (2 * h), "B");
-    check(der.derivatives[j].dc, (plus.c() - minus.c()) / (2 * h), "C");
-    check(der.derivatives[j].dd, (plus.d() - minus.d()) / (2 * h), "D");
-  }
+  testing::expect_closed_loop_derivatives_match_finite_differences(arch, 1, inputs, outputs, 1e-6);
 }
 
 std::string error_of(const std::function<void()>& f) {

@@ -11,6 +11,7 @@
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/simulate.hpp"
 #include "aerotune/sim/hybrid_simulation.hpp"
+#include "support/diagram_builders.hpp"
 #include "support/reference_problem.hpp"
 #include "sim/sim_test_helpers.hpp"
 
@@ -75,6 +76,50 @@ TEST(HybridSimulation, MatchesExactZohClosedLoopAtSamples) {
             1e-9 * r.outputs.cwiseAbs().maxCoeff());
   const int phi = column(fine.output_names, "phi");
   EXPECT_GT(std::abs(fine.outputs(5 * 150 + 2, phi) - fine.outputs(5 * 150, phi)), 0.0);
+}
+
+// Static output feedback u = K y on x' = -x + w + u, y = x, with a
+// performance output z = r u that has direct feedthrough but is not read by
+// the controller: the simulation runs, and at the samples
+// x[k+1] = e^-Ts x[k] + (1 - e^-Ts)(w + K x[k]) exactly (ZOH). A measured
+// output with feedthrough is refused by name.
+TEST(HybridSimulation, FeedthroughOnlyOnUnmeasuredOutputs) {
+  const double ts = 0.01, k = -2.0, r = 0.5;
+  Eigen::MatrixXd a(1, 1), b(1, 2), c(2, 1), d = Eigen::MatrixXd::Zero(2, 2);
+  a << -1.0;
+  b << 1.0, 1.0;
+  c << 0.0, 1.0;
+  d(0, 1) = r;  // z1 = r u1
+  const Architecture arch = testing::static_output_feedback(StateSpace(a, b, c, d), 1, 1, 1, 1, ts, k);
+  const int steps = 50;
+  const Eigen::MatrixXd exo = Eigen::MatrixXd::Ones(steps, 1);
+  HybridSimulationOptions opt;
+  opt.rtol = 1e-11;
+  opt.atol = 1e-13;
+  opt.points_per_sample = 1;
+  const HybridSimulationResult res = simulate_hybrid(arch, 0, exo, opt);
+  const int y = column(res.output_names, "y1");
+  const double p = std::exp(-ts);
+  double x = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    EXPECT_NEAR(res.outputs(i, y), x, 1e-9) << i;
+    x = p * x + (1.0 - p) * (1.0 + k * x);
+  }
+  EXPECT_GT(std::abs(x), 0.1);  // excited
+
+  Eigen::MatrixXd c2(2, 1), d2 = d;
+  c2 << 0.0, 1.0;
+  d2(1, 1) = 0.1;  // y1 = x + 0.1 u1: measured, with feedthrough
+  const Architecture measured =
+      testing::static_output_feedback(StateSpace(a, b, c2, d2), 1, 1, 1, 1, ts, k);
+  try {
+    simulate_hybrid(measured, 0, exo, opt);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("measured output 'y1' depends on input 'u1'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // r = 2 is beyond authority (y -> 1 at u = 1): u stays at the limit, so

@@ -56,6 +56,19 @@ inline StateSpace first_order(double a) {
                     {{"x", ""}}, {{"u", ""}}, {{"y", ""}});
 }
 
+// r -> (+) -> k -> u -> plant -> y, e = r - y, an analysis point at u.
+inline Diagram unity_feedback(double k, double ts) {
+  Diagram d;
+  d.sample_time = ts;
+  d.inputs = {"r"};
+  d.plant_inputs = {"u"};
+  d.plant_outputs = {"y"};
+  d.analysis_points = {"u"};
+  d.blocks.push_back(block_instance("sum", "err", {"r", "y"}, {"e"}, {}, {1, -1}, ts));
+  d.blocks.push_back(block_instance("gain", "k", {"e"}, {"u"}, {parameter("k", k)}, {}, ts));
+  return d;
+}
+
 // A standard plant P (inputs w1..w<nw>, u1..u<nu>; outputs z1..z<nz>,
 // y1..y<ny>, in that order; discrete at ts or continuous) under static
 // output feedback u = K y by a matrix_gain "K" of tunable entries starting

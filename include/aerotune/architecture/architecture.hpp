@@ -17,6 +17,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aerotune/architecture/diagram.hpp"
@@ -104,6 +105,11 @@ class Architecture {
     int port;   // output port of that block (plant: index into diagram.plant_outputs)
   };
   const std::vector<OutputPort>& time_order() const;
+  // Algebraic loops through the plant's direct feedthrough: ranges [begin,
+  // end) of time_order() whose outputs depend on each other at the same
+  // instant, solved together (a static gain around a Tustin-discretised
+  // plant). Inside the controller such a loop is refused at construction.
+  const std::vector<std::pair<int, int>>& algebraic_loops() const;
   const std::vector<OutputPort>& frequency_order() const;
   // Signal indices bound to a block's ports (-1 = unused output).
   const std::vector<int>& block_input_signals(int block) const;
