@@ -34,6 +34,10 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # double precision, so only the package's include directory is needed.
 find_package(kissfft CONFIG REQUIRED COMPONENTS SHARED)
 get_target_property(KISSFFT_INCLUDE_DIRS kissfft::kissfft-float INTERFACE_INCLUDE_DIRECTORIES)
+# Ceres (libceres-dev, BSD-3; pulls in glog and gflags, BSD-3, and
+# SuiteSparse, LGPL-2.1+/BSD-3, linked dynamically): the Levenberg-Marquardt
+# solver of the identification fits, private to ident.
+find_package(Ceres 2.0 REQUIRED)
 
 include(cmake/AerotuneModule.cmake)
 
@@ -49,6 +53,7 @@ aerotune_module(io DEPS aerotune_architecture yaml-cpp nlohmann_json::nlohmann_j
 aerotune_module(problem DEPS aerotune_io aerotune_goals aerotune_tune fmt::fmt)
 aerotune_module(ident DEPS aerotune_lti fmt::fmt)
 target_include_directories(aerotune_ident SYSTEM PRIVATE ${KISSFFT_INCLUDE_DIRS})
+target_link_libraries(aerotune_ident PRIVATE Ceres::ceres)
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
 aerotune_module(export DEPS aerotune_sim aerotune_problem fmt::fmt)

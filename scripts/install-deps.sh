@@ -14,6 +14,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libsundials-dev
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev libkissfft-dev
+  libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   chromium chromium-driver
 )
@@ -21,6 +22,15 @@ packages=(
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--fixtures" ]]; then
   packages+=(python3-numpy python3-scipy python3-yaml python3-matplotlib octave octave-control)
+fi
+
+# libceres-dev depends on libatlas-base-dev, whose BLAS and LAPACK outrank
+# the reference ones in the alternatives system: when this script brings
+# ATLAS in, the reference libraries the other dependencies were built and
+# tested against stay selected.
+atlas_before=no
+if dpkg-query -W -f='${Status}' libatlas3-base 2>/dev/null | grep -q "install ok installed"; then
+  atlas_before=yes
 fi
 
 missing=()
@@ -41,6 +51,18 @@ else
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
   echo "install-deps: installed ${#missing[@]} package(s)"
+  if [[ $atlas_before == no ]]; then
+    arch_dir=/usr/lib/x86_64-linux-gnu
+    for link in libblas.so.3 libblas.so liblapack.so.3 liblapack.so; do
+      name="${link}-x86_64-linux-gnu"
+      family="${link%%.so*}"; family="${family#lib}"
+      reference="$arch_dir/$family/$link"
+      if [[ -e $reference ]] && update-alternatives --query "$name" 2>/dev/null | grep -q "^Value: .*/atlas/"; then
+        $SUDO update-alternatives --quiet --set "$name" "$reference"
+        echo "install-deps: kept the reference $link selected (not ATLAS's)"
+      fi
+    done
+  fi
 fi
 
 # The npm packages, exactly as the lock file pins them; again only when the
