@@ -8,9 +8,11 @@ src/algorithms/ga/mettler.mat. g = 32.2 ft/s^2 (that repository's 9.8 is wrong
 for derivatives in ft/s^2).
 
 Writes, next to this script:
-  r50-hover.yaml             nominal 13-state model + psi, outputs phi theta psi hdot p q r
-  r50-hover-soft-rotor.yaml  Lb, Ma x 0.8, tau_f x 1.2 (rotor identification uncertainty)
-  r50-hover-stiff-rotor.yaml Lb, Ma x 1.2, tau_f x 0.8
+  r50-hover.yaml             the parametric model: every derivative a named
+                             parameter, the rotor's Lb, Ma, tau_f uncertain
+                             (+-20 %); 13 states + psi, outputs phi theta psi hdot p q r
+  r50-hover-soft-rotor.yaml  the sample Lb, Ma x 0.8, tau_f x 1.2 (a vertex of the box)
+  r50-hover-stiff-rotor.yaml the sample Lb, Ma x 1.2, tau_f x 0.8
 
 Standard library only, so it runs anywhere:  python3 models/build_r50_models.py
 Numbers are written with repr(), which round-trips every double exactly. The
@@ -53,6 +55,18 @@ SOURCE = (
     "src/algorithms/iwo/IWO/State_Space_SA_40.m), with g = 32.2 ft/s^2."
 )
 
+# The rotor's identification uncertainty: these derivatives lie within
+# [UNCERTAIN_SCALES] x their value (+-20 %, a range in the file).
+UNCERTAIN = ("Lb", "Ma", "tau_f")
+UNCERTAIN_SCALES = (0.8, 1.2)
+PARAMETER_UNITS = {"Lb": "1/s^2", "Ma": "1/s^2", "tau_f": "s", "tau_s": "s"}
+PARAMETER_DESCRIPTIONS = {
+    "Lb": "roll moment per lateral flapping",
+    "Ma": "pitch moment per longitudinal flapping",
+    "tau_f": "main-rotor flapping time constant",
+    "tau_s": "stabilizer-bar flapping time constant",
+}
+
 # (name, unit, description). Order fixes the state vector.
 STATES = [
     ("u", "ft/s", "forward body velocity"),
@@ -92,55 +106,58 @@ OUTPUTS = [
 ]
 
 
-def build_matrices(k):
-    """A, B, C, D (lists of rows) from the derivatives `k`, per the reference equations."""
+def build_matrices():
+    """A, B, C, D (lists of rows) per the reference equations. An entry is a
+    number or the text of an expression of the derivatives (a parameter
+    name, or `X/tau_f`), as the model file writes it."""
     s = {name: i for i, (name, _, _) in enumerate(STATES)}
     u = {name: i for i, (name, _, _) in enumerate(INPUTS)}
     n, m = len(STATES), len(INPUTS)
     a = [[0.0] * n for _ in range(n)]
     b = [[0.0] * m for _ in range(n)]
-    tf, ts = k["tau_f"], k["tau_s"]
 
     def add(row, col, value):
-        a[s[row]][s[col]] += value
+        assert a[s[row]][s[col]] == 0.0, (row, col)  # each entry is written once
+        a[s[row]][s[col]] = value
 
     def addb(row, col, value):
-        b[s[row]][u[col]] += value
+        assert b[s[row]][u[col]] == 0.0, (row, col)
+        b[s[row]][u[col]] = value
 
     # u' = Xu u - g theta + Xa a
-    add("u", "u", k["Xu"]); add("u", "theta", -G); add("u", "a", k["Xa"])
+    add("u", "u", "Xu"); add("u", "theta", -G); add("u", "a", "Xa")
     # v' = Yv v + g phi + Yb b
-    add("v", "v", k["Yv"]); add("v", "phi", G); add("v", "b", k["Yb"])
+    add("v", "v", "Yv"); add("v", "phi", G); add("v", "b", "Yb")
     # p' = Lu u + Lv v + Lb b + Lw w (+ Yped dped, zero; the source's layout puts it here)
-    add("p", "u", k["Lu"]); add("p", "v", k["Lv"]); add("p", "b", k["Lb"]); add("p", "w", k["Lw"])
-    addb("p", "dped", k["Yped"])
+    add("p", "u", "Lu"); add("p", "v", "Lv"); add("p", "b", "Lb"); add("p", "w", "Lw")
+    addb("p", "dped", "Yped")
     # q' = Mu u + Mv v + Ma a + Mw w (+ Mcol dcol, zero)
-    add("q", "u", k["Mu"]); add("q", "v", k["Mv"]); add("q", "a", k["Ma"]); add("q", "w", k["Mw"])
-    addb("q", "dcol", k["Mcol"])
+    add("q", "u", "Mu"); add("q", "v", "Mv"); add("q", "a", "Ma"); add("q", "w", "Mw")
+    addb("q", "dcol", "Mcol")
     # phi' = p, theta' = q
     add("phi", "p", 1.0)
     add("theta", "q", 1.0)
     # a' = -q - a/tau_f + (Ab b + Ac c + Alat dlat + Alon dlon)/tau_f
-    add("a", "q", -1.0); add("a", "a", -1.0 / tf)
-    add("a", "b", k["Ab"] / tf); add("a", "c", k["Ac"] / tf)
-    addb("a", "dlat", k["Alat"] / tf); addb("a", "dlon", k["Alon"] / tf)
+    add("a", "q", -1.0); add("a", "a", "-1/tau_f")
+    add("a", "b", "Ab/tau_f"); add("a", "c", "Ac/tau_f")
+    addb("a", "dlat", "Alat/tau_f"); addb("a", "dlon", "Alon/tau_f")
     # b' = -p + (Ba a - b + Bd d + Blat dlat + Blon dlon)/tau_f
-    add("b", "p", -1.0); add("b", "a", k["Ba"] / tf); add("b", "b", -1.0 / tf)
-    add("b", "d", k["Bd"] / tf)
-    addb("b", "dlat", k["Blat"] / tf); addb("b", "dlon", k["Blon"] / tf)
+    add("b", "p", -1.0); add("b", "a", "Ba/tau_f"); add("b", "b", "-1/tau_f")
+    add("b", "d", "Bd/tau_f")
+    addb("b", "dlat", "Blat/tau_f"); addb("b", "dlon", "Blon/tau_f")
     # w' = Za a + Zb b + Zw w + Zr r + Zcol dcol
-    add("w", "a", k["Za"]); add("w", "b", k["Zb"]); add("w", "w", k["Zw"]); add("w", "r", k["Zr"])
-    addb("w", "dcol", k["Zcol"])
+    add("w", "a", "Za"); add("w", "b", "Zb"); add("w", "w", "Zw"); add("w", "r", "Zr")
+    addb("w", "dcol", "Zcol")
     # r' = Nv v + Np p + Nw w + Nr r + Nrfb rfb + Nped dped + Ncol dcol
-    add("r", "v", k["Nv"]); add("r", "p", k["Np"]); add("r", "w", k["Nw"]); add("r", "r", k["Nr"])
-    add("r", "rfb", k["Nrfb"])
-    addb("r", "dped", k["Nped"]); addb("r", "dcol", k["Ncol"])
+    add("r", "v", "Nv"); add("r", "p", "Np"); add("r", "w", "Nw"); add("r", "r", "Nr")
+    add("r", "rfb", "Nrfb")
+    addb("r", "dped", "Nped"); addb("r", "dcol", "Ncol")
     # rfb' = Kr r + Krfb rfb
-    add("rfb", "r", k["Kr"]); add("rfb", "rfb", k["Krfb"])
+    add("rfb", "r", "Kr"); add("rfb", "rfb", "Krfb")
     # c' = -q - c/tau_s + Clon dlon/tau_s
-    add("c", "q", -1.0); add("c", "c", -1.0 / ts); addb("c", "dlon", k["Clon"] / ts)
+    add("c", "q", -1.0); add("c", "c", "-1/tau_s"); addb("c", "dlon", "Clon/tau_s")
     # d' = -p - d/tau_s + Dlat dlat/tau_s
-    add("d", "p", -1.0); add("d", "d", -1.0 / ts); addb("d", "dlat", k["Dlat"] / ts)
+    add("d", "p", -1.0); add("d", "d", "-1/tau_s"); addb("d", "dlat", "Dlat/tau_s")
     # psi' = r
     add("psi", "r", 1.0)
 
@@ -174,6 +191,10 @@ def number(x):
     return repr(0.0 if x == 0 else float(x))
 
 
+def cell(x):
+    return x if isinstance(x, str) else number(x)
+
+
 def channels_yaml(key, channels):
     lines = ["%s:" % key]
     for name, unit, description in channels:
@@ -188,15 +209,38 @@ def channels_yaml(key, channels):
 def matrix_yaml(key, rows, row_labels, col_labels, what):
     lines = ["%s:  # %s; columns: %s" % (key, what, " ".join(col_labels))]
     for label, row in zip(row_labels, rows):
-        lines.append("  - [%s]  # %s" % (", ".join(number(x) for x in row), label))
+        lines.append("  - [%s]  # %s" % (", ".join(cell(x) for x in row), label))
     return lines
 
 
-def model_yaml(name, description, extra, k, header):
-    a, b, c, d = build_matrices(k)
-    state_names = [s[0] for s in STATES]
-    input_names = [s[0] for s in INPUTS]
-    output_names = [s[0] for s in OUTPUTS]
+def box(name):
+    """The uncertainty range of an uncertain derivative: value x UNCERTAIN_SCALES."""
+    v = NOMINAL[name]
+    lo, hi = v * UNCERTAIN_SCALES[0], v * UNCERTAIN_SCALES[1]
+    return (min(lo, hi), max(lo, hi))
+
+
+def parameters_yaml():
+    lines = ["parameters:  # stability and control derivatives (ft, s, rad)"]
+    for name, value in NOMINAL.items():
+        fields = ["value: %s" % number(value)]
+        if name in PARAMETER_UNITS:
+            fields.append("unit: %s" % quote(PARAMETER_UNITS[name]))
+        if name in PARAMETER_DESCRIPTIONS:
+            fields.append("description: %s" % quote(PARAMETER_DESCRIPTIONS[name]))
+        if name.startswith("tau"):
+            fields.append("lower: 0.001")  # a time constant stays positive
+        if name in UNCERTAIN:
+            lo, hi = box(name)
+            fields.append("range: [%s, %s]" % (number(lo), number(hi)))
+        if len(fields) == 1:
+            lines.append("  %s: %s" % (name, number(value)))  # a bare number is its value
+        else:
+            lines.append("  %s: {%s}" % (name, ", ".join(fields)))
+    return lines
+
+
+def header_yaml(name, description, extra, header):
     lines = ["# " + line if line else "#" for line in header]
     lines += [
         "# Generated by models/build_r50_models.py; edit the script, not this file.",
@@ -211,10 +255,20 @@ def model_yaml(name, description, extra, k, header):
     ]
     for key in sorted(extra):
         lines.append("    %s: %s" % (key, quote(extra[key])))
+    return lines
+
+
+def model_yaml(name, description, extra, header):
+    a, b, c, d = build_matrices()
+    state_names = [s[0] for s in STATES]
+    input_names = [s[0] for s in INPUTS]
+    output_names = [s[0] for s in OUTPUTS]
+    lines = header_yaml(name, description, extra, header)
     lines.append("sample_time: 0  # continuous")
     lines += channels_yaml("states", STATES)
     lines += channels_yaml("inputs", INPUTS)
     lines += channels_yaml("outputs", OUTPUTS)
+    lines += parameters_yaml()
     lines += matrix_yaml("A", a, [x + "'" for x in state_names], state_names, "rows: x'")
     lines += matrix_yaml("B", b, [x + "'" for x in state_names], input_names, "rows: x'")
     lines += matrix_yaml("C", c, output_names, state_names, "rows: outputs")
@@ -222,24 +276,14 @@ def model_yaml(name, description, extra, k, header):
     return "\n".join(lines) + "\n"
 
 
-def derivative_header(k, changed):
-    """Comment lines listing every derivative used, marking the scaled ones."""
-    lines = ["Derivatives used (ft, s, rad; g = %s ft/s^2):" % repr(G)]
-    names = list(k)
-    for i in range(0, len(names), 6):
-        chunk = names[i:i + 6]
-        lines.append("  " + "  ".join(
-            "%s=%s%s" % (n, repr(k[n]), "*" if n in changed else "") for n in chunk))
-    if changed:
-        lines.append("  (* scaled from the nominal value)")
-    return lines
-
-
-def variant(scales):
-    k = dict(NOMINAL)
-    for key, factor in scales.items():
-        k[key] = NOMINAL[key] * factor
-    return k
+def sample_yaml(name, description, extra, header, base_file, values):
+    lines = header_yaml(name, description, extra, header)
+    lines += [
+        "sample_of:",
+        "  file: %s" % base_file,
+        "  values: {%s}" % ", ".join("%s: %s" % (k, number(v)) for k, v in values.items()),
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def main():
@@ -255,11 +299,13 @@ def main():
         "r50-hover",
         "Flight-identified linear hover model with rotor (a, b) and stabilizer-bar (c, d) "
         "flapping and the yaw-damper gyro state (rfb), plus heading psi (psi' = r) and the "
-        "output hdot = -w. Continuous time.",
+        "output hdot = -w. Continuous time. Every derivative is a named parameter; the "
+        "rotor's Lb, Ma and tau_f carry their identification uncertainty (+-20 %).",
         dict(g_extra, variant="nominal"),
-        NOMINAL,
-        ["Yamaha R-50 in hover: nominal identified model (14 states)."]
-        + derivative_header(NOMINAL, set()),
+        ["Yamaha R-50 in hover: the parametric identified model (14 states), g = %s ft/s^2."
+         % repr(G),
+         "Uncertain: %s, each within [%s, %s] x its value."
+         % (", ".join(UNCERTAIN), repr(UNCERTAIN_SCALES[0]), repr(UNCERTAIN_SCALES[1]))],
     )
 
     for file_name, label, lm, tau in (
@@ -267,18 +313,21 @@ def main():
         ("r50-hover-stiff-rotor.yaml", "stiff-rotor", 1.2, 0.8),
     ):
         scales = {"Lb": lm, "Ma": lm, "tau_f": tau}
-        k = variant(scales)
-        how = ("Variant of r50-hover spanning the rotor's identification uncertainty "
+        values = {key: NOMINAL[key] * factor for key, factor in scales.items()}
+        for key, v in values.items():  # a vertex of the uncertainty box, to the bit
+            assert v in box(key), (key, v, box(key))
+        how = ("Sample of r50-hover at a vertex of the rotor's identification uncertainty "
                "(%s rotor): Lb and Ma scaled by %s, tau_f by %s; every other derivative "
                "nominal. Derived by models/build_r50_models.py. Still the hover "
                "condition, not another flight condition."
                % (label.split("-")[0], repr(lm), repr(tau)))
         extra = dict(g_extra, variant=label, variant_of="r50-hover",
                      Lb_scale=repr(lm), Ma_scale=repr(lm), tau_f_scale=repr(tau))
-        files[file_name] = model_yaml(
-            "r50-hover-" + label, how, extra, k,
-            ["Yamaha R-50 in hover, %s variant: Lb, Ma x %s, tau_f x %s."
-             % (label, repr(lm), repr(tau))] + derivative_header(k, set(scales)),
+        files[file_name] = sample_yaml(
+            "r50-hover-" + label, how, extra,
+            ["Yamaha R-50 in hover, %s sample: Lb, Ma x %s, tau_f x %s."
+             % (label, repr(lm), repr(tau))],
+            "r50-hover.yaml", values,
         )
 
     for file_name, text in files.items():

@@ -80,6 +80,73 @@ PoleSummary summarize_poles(const StateSpace& sys) {
   return s;
 }
 
+const char* uncertainty_kind_name(UncertaintyKind kind) {
+  switch (kind) {
+    case UncertaintyKind::kRange: return "range";
+    case UncertaintyKind::kNormal: return "normal";
+    case UncertaintyKind::kNone: break;
+  }
+  return "none";
+}
+
+Json parameters_json(const Model& model) {
+  Json list = Json::array();
+  if (!model.parametric) return list;
+  for (const ModelParameter& p : model.parametric->parameters()) {
+    Json u = nullptr;
+    if (p.uncertain()) {
+      u = {{"kind", uncertainty_kind_name(p.uncertainty.kind)},
+           {"lower", p.uncertainty.lower},
+           {"upper", p.uncertainty.upper}};
+      if (p.uncertainty.kind == UncertaintyKind::kNormal) {
+        u["sd"] = p.uncertainty.sd;
+        u["box_sigmas"] = p.uncertainty.box_sigmas;
+      }
+    }
+    list.push_back({{"name", p.name},
+                    {"value", p.value},
+                    {"unit", p.unit},
+                    {"description", p.description},
+                    {"lower", number_or_null(p.lower)},
+                    {"upper", number_or_null(p.upper)},
+                    {"free", p.free},
+                    {"uncertainty", u}});
+  }
+  return list;
+}
+
+// One line per parameter: value, uncertainty, bounds, unit, description.
+std::string parameter_table(const Model& model) {
+  if (!model.parametric) return "";
+  const auto& ps = model.parametric->parameters();
+  std::size_t width = 4;
+  for (const ModelParameter& p : ps) width = std::max(width, p.name.size());
+  const std::size_t uncertain = uncertain_parameter_indices(ps).size();
+  std::string out = fmt::format("\nparameters ({}, {} uncertain{})\n", ps.size(), uncertain,
+                                model.sample_of.empty() ? "" : "; a sample of " + model.sample_of);
+  for (const ModelParameter& p : ps) {
+    std::string u;
+    if (p.uncertainty.kind == UncertaintyKind::kRange) {
+      u = fmt::format("range [{}, {}]", short_number(p.uncertainty.lower),
+                      short_number(p.uncertainty.upper));
+    } else if (p.uncertainty.kind == UncertaintyKind::kNormal) {
+      u = fmt::format("sd {} (box [{}, {}])", format_exact(p.uncertainty.sd),
+                      short_number(p.uncertainty.lower), short_number(p.uncertainty.upper));
+    }
+    std::string notes;
+    if (std::isfinite(p.lower) || std::isfinite(p.upper)) {
+      notes += fmt::format("  bounds [{}, {}]", short_number(p.lower), short_number(p.upper));
+    }
+    if (!p.free) notes += "  fixed";
+    if (!p.unit.empty()) notes += "  [" + p.unit + "]";
+    if (!p.description.empty()) notes += "  " + p.description;
+    std::string row = fmt::format("  {:<{}}  {:>12}  {:<28}{}", p.name, width, format_exact(p.value), u, notes);
+    row.erase(row.find_last_not_of(' ') + 1);
+    out += row + "\n";
+  }
+  return out;
+}
+
 std::string info_json(const Model& model) {
   const StateSpace& sys = model.system;
   const PoleSummary summary = summarize_poles(sys);
@@ -124,6 +191,9 @@ std::string info_json(const Model& model) {
       {"states", channels_json(sys.states(), model.state_descriptions)},
       {"inputs", channels_json(sys.inputs(), model.input_descriptions)},
       {"outputs", channels_json(sys.outputs(), model.output_descriptions)},
+      {"parametric", model.parametric.has_value()},
+      {"parameters", parameters_json(model)},
+      {"sample_of", model.sample_of.empty() ? Json(nullptr) : Json(model.sample_of)},
       {"pole_plane", sys.is_discrete() ? "z" : "s"},
       {"poles", poles_json},
       {"stable", summary.stable},
@@ -174,6 +244,7 @@ std::string info_text(const Model& model) {
   out += "\n" + channel_table("inputs", sys.inputs(), model.input_descriptions);
   out += channel_table("outputs", sys.outputs(), model.output_descriptions);
   out += channel_table("states", sys.states(), model.state_descriptions);
+  out += parameter_table(model);
 
   const PoleSummary summary = summarize_poles(sys);
   const char* plane = sys.is_discrete() ? "z" : "s";

@@ -23,14 +23,6 @@ using io::rethrow_located;
 
 namespace {
 
-std::string resolve(const std::string& source, const std::string& relative) {
-  namespace fs = std::filesystem;
-  const fs::path p(relative);
-  if (p.is_absolute()) return p.string();
-  const fs::path base = fs::path(source).parent_path();
-  return (base / p).lexically_normal().string();
-}
-
 ParameterOverride parse_parameter(const std::string& name, const YamlNode& node) {
   ParameterOverride o;
   o.name = name;
@@ -232,6 +224,43 @@ Diagram parse_explicit(const YamlNode& arch, std::map<std::string, std::string>&
   return d;
 }
 
+// `samples: N` (and `seed: S`, default 1) on a model entry: N models drawn
+// from the model's uncertain parameters, named NAME-sample-K.
+std::vector<SpecModel> model_samples(const YamlNode& entry, const SpecModel& model) {
+  std::vector<SpecModel> out;
+  if (!entry.is_map()) return out;
+  const auto count_node = entry.optional("samples");
+  if (!count_node) {
+    if (entry.has("seed")) entry.required("seed").fail("applies with 'samples' only");
+    return out;
+  }
+  const long long count = count_node->as_int();
+  if (count < 1 || count > 10000) count_node->fail(fmt::format("must be in [1, 10000], got {}", count));
+  const std::vector<int> uncertain =
+      model.model.parametric ? uncertain_parameter_indices(model.model.parametric->parameters())
+                             : std::vector<int>{};
+  if (uncertain.empty()) {
+    count_node->fail(fmt::format("model '{}' ({}) has no uncertain parameters to sample", model.name,
+                                 model.path));
+  }
+  const long long seed = entry.get_int("seed", 1);
+  if (seed < 0) entry.required("seed").fail("must be >= 0");
+  const ParametricStateSpace& structure = *model.model.parametric;
+  for (long long k = 1; k <= count; ++k) {
+    SpecModel sample = model;
+    sample.name = fmt::format("{}-sample-{}", model.name, k);
+    sample.sample_index = static_cast<int>(k);
+    sample.sample_seed = static_cast<std::uint64_t>(seed);
+    const Eigen::VectorXd values = sample_parameter_values(
+        structure.parameters(), sample.sample_seed, static_cast<std::uint64_t>(k));
+    sample.model.name = sample.name;
+    sample.model.parametric = rethrow_located(*count_node, [&] { return structure.with_values(values); });
+    sample.model.system = sample.model.parametric->nominal();
+    out.push_back(std::move(sample));
+  }
+  return out;
+}
+
 PlantSettings parse_plant_settings(const YamlNode& arch) {
   PlantSettings p;
   if (auto m = arch.optional("plant_discretization")) {
@@ -285,10 +314,10 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
     if (m.is_scalar()) {
       file = m.as_string();
     } else {
-      m.check_keys({"name", "file"});
+      m.check_keys({"name", "file", "samples", "seed"});
       file = m.required("file").as_string();
     }
-    sm.path = resolve(source, file);
+    sm.path = resolve_beside(source, file);
     try {
       sm.model = load_model_file(sm.path);
     } catch (const InputError& e) {
@@ -297,7 +326,14 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
     }
     sm.name = m.is_map() ? m.get_string("name", sm.model.name) : sm.model.name;
     if (!model_names.insert(sm.name).second) m.fail(fmt::format("model name '{}' used twice", sm.name));
+    const std::vector<SpecModel> samples = model_samples(m, sm);
     s.models.push_back(std::move(sm));
+    for (const SpecModel& sample : samples) {
+      if (!model_names.insert(sample.name).second) {
+        m.fail(fmt::format("model name '{}' used twice", sample.name));
+      }
+      s.models.push_back(sample);
+    }
   }
 
   const YamlNode arch = root.required("architecture");

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -35,6 +36,13 @@ std::string read_text_file(const std::string& path, const std::string& what,
   std::string bytes = text.str();
   if (bytes.size() > max_bytes) fail(fmt::format("it holds more than {} MiB", max_bytes >> 20));
   return bytes;
+}
+
+std::string resolve_beside(const std::string& file, const std::string& relative) {
+  namespace fs = std::filesystem;
+  const fs::path p(relative);
+  if (p.is_absolute()) return p.string();
+  return (fs::path(file).parent_path() / p).lexically_normal().string();
 }
 
 }  // namespace aerotune

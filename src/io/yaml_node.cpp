@@ -491,15 +491,28 @@ std::vector<std::string> YamlNode::as_string_vector() const {
   return out;
 }
 
-Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_meaning) const {
+std::string YamlNode::cell_prefix(std::size_t row, std::size_t col) {
+  return fmt::format("row {}, column {}: ", row + 1, col + 1);
+}
+
+bool YamlNode::read_number(double* value) const {
+  if (!node_.IsScalar()) return false;
+  double v = 0.0;
+  if (!parse_number(node_, "a number", v).empty()) return false;
+  *value = v;
+  return true;
+}
+
+std::vector<std::vector<YamlNode>> YamlNode::as_matrix_cells(int rows, int cols,
+                                                             const std::string& rows_meaning) const {
   if (!node_.IsSequence()) fail("expected a list of rows, got " + describe());
   const std::size_t n_rows = node_.size();
   if (rows >= 0 && n_rows != static_cast<std::size_t>(rows)) {
     fail(fmt::format("has {}, expected {}{}", plural(n_rows, "row"), rows,
                      rows_meaning.empty() ? std::string() : " (" + rows_meaning + ")"));
   }
-  if (n_rows == 0) return Eigen::MatrixXd(0, cols >= 0 ? cols : 0);
-  Eigen::MatrixXd m;
+  std::vector<std::vector<YamlNode>> cells;
+  std::size_t width = 0;
   for (std::size_t i = 0; i < n_rows; ++i) {
     const YAML::Node row = node_[i];
     const YamlNode row_here = located_at(row);
@@ -507,26 +520,35 @@ Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_
       row_here.fail(fmt::format("row {}: expected a list of numbers, got {}", i + 1,
                                 child(row, "").describe()));
     }
-    if (i == 0) {
-      const int expected = cols >= 0 ? cols : static_cast<int>(row.size());
-      m.resize(static_cast<Eigen::Index>(n_rows), expected);
-    }
-    if (row.size() != static_cast<std::size_t>(m.cols())) {
+    if (i == 0) width = cols >= 0 ? static_cast<std::size_t>(cols) : row.size();
+    if (row.size() != width) {
       row_here.fail(fmt::format("row {} has {}, expected {}{}", i + 1, plural(row.size(), "column"),
-                                m.cols(), cols >= 0 ? "" : " (as row 1)"));
+                                width, cols >= 0 ? "" : " (as row 1)"));
     }
-    for (std::size_t j = 0; j < row.size(); ++j) {
-      const YAML::Node entry = row[j];
-      const YamlNode entry_here = located_at(entry);
-      const std::string prefix = fmt::format("row {}, column {}: ", i + 1, j + 1);
-      if (!entry.IsScalar()) {
-        entry_here.fail(prefix + "expected a finite number, got " + child(entry, "").describe());
+    std::vector<YamlNode> out_row;
+    for (std::size_t j = 0; j < row.size(); ++j) out_row.push_back(child(row[j], ""));
+    cells.push_back(std::move(out_row));
+  }
+  return cells;
+}
+
+Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_meaning) const {
+  const std::vector<std::vector<YamlNode>> cells = as_matrix_cells(rows, cols, rows_meaning);
+  if (cells.empty()) return Eigen::MatrixXd(0, cols >= 0 ? cols : 0);
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(cells.size()),
+                    static_cast<Eigen::Index>(cells[0].size()));
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    for (std::size_t j = 0; j < cells[i].size(); ++j) {
+      const YamlNode& cell = cells[i][j];
+      const std::string prefix = cell_prefix(i, j);
+      if (!cell.node_.IsScalar()) {
+        cell.fail(prefix + "expected a finite number, got " + cell.describe());
       }
       double value = 0.0;
-      const std::string error = parse_number(entry, "a finite number", value);
-      if (!error.empty()) entry_here.fail(prefix + error);
+      const std::string error = parse_number(cell.node_, "a finite number", value);
+      if (!error.empty()) cell.fail(prefix + error);
       if (!std::isfinite(value)) {
-        entry_here.fail(prefix + fmt::format("expected a finite number, got '{}'", entry.Scalar()));
+        cell.fail(prefix + fmt::format("expected a finite number, got '{}'", cell.node_.Scalar()));
       }
       m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = value;
     }

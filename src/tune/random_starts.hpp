@@ -8,18 +8,18 @@
 #include <cstdint>
 #include <random>
 
+#include "aerotune/core/random.hpp"
 #include "tune/parameter_scaling.hpp"
 
 namespace aerotune::tune_detail {
 
-// SplitMix64 finaliser (Steele, Lea, Flood 2014): a bijective 64-bit mix.
-std::uint64_t splitmix64(std::uint64_t x);
+using aerotune::splitmix64;
+using aerotune::uniform01;
 
-// The generator of start k: mt19937_64 seeded with splitmix64(splitmix64(seed) ^ k).
-std::mt19937_64 start_generator(std::uint64_t seed, std::uint64_t k);
-
-// Uniform in [0, 1) from the top 53 bits of one draw.
-double uniform01(std::mt19937_64& generator);
+// The generator of start k: stream k of the seed (core/random.hpp).
+inline std::mt19937_64 start_generator(std::uint64_t seed, std::uint64_t k) {
+  return stream_generator(seed, k);
+}
 
 // Start point of start k in optimiser space. k = 0: the scaled start values
 // `y0`. k >= 1: y_i uniform in [y0_i - spread (y0_i - y_lower_i), y0_i +

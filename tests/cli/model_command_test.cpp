@@ -124,6 +124,37 @@ TEST(ModelInfo, TextNamesTheModelItsSignalsAndItsModes) {
   EXPECT_THAT(r.out, HasSubstr("not stable: of 14 poles, 2 unstable (Re s > 0), 1 on the boundary"));
 }
 
+TEST(ModelInfo, ParametricModelListsItsParameters) {
+  const auto r = run_cli({"model", "info", kModel, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["parametric"], true);
+  EXPECT_TRUE(j["sample_of"].is_null());
+  const auto& ps = j["parameters"];
+  ASSERT_EQ(ps.size(), 40u);
+  int uncertain = 0;
+  for (const auto& p : ps) {
+    if (p["uncertainty"].is_null()) continue;
+    ++uncertain;
+    EXPECT_EQ(p["uncertainty"]["kind"], "range");
+    // +-20 % of the value.
+    EXPECT_EQ(p["uncertainty"]["lower"].get<double>(), p["value"].get<double>() * 0.8);
+    EXPECT_EQ(p["uncertainty"]["upper"].get<double>(), p["value"].get<double>() * 1.2);
+  }
+  EXPECT_EQ(uncertain, 3);
+  EXPECT_EQ(ps[6]["name"], "Lb");
+  EXPECT_EQ(ps[6]["value"].get<double>(), 166.1);
+  EXPECT_TRUE(ps[6]["upper"].is_null());  // unbounded: null, not a made-up number
+  const auto text = run_cli({"model", "info", kModel});
+  EXPECT_THAT(text.out, HasSubstr("parameters (40, 3 uncertain)"));
+  EXPECT_THAT(text.out, HasSubstr("Lb            166.1  range [132.88, 199.32]"));
+  const auto sample = run_cli({"model", "info", "models/r50-hover-soft-rotor.yaml", "--json"});
+  ASSERT_EQ(sample.exit_code, 0) << sample.err;
+  const auto s = nlohmann::json::parse(sample.out);
+  EXPECT_EQ(s["sample_of"], "models/r50-hover.yaml");
+  EXPECT_EQ(s["parameters"][6]["value"].get<double>(), 166.1 * 0.8);
+}
+
 TEST(ModelInfo, JsonFileGivesTheSameReportAsYaml) {
   const auto yaml = run_cli({"model", "info", kModel, "--json"});
   const auto json = run_cli({"model", "info", "tests/fixtures/spec/r50-hover.json", "--json"});

@@ -157,6 +157,38 @@ TEST(R50Models, VariantsScaleOnlyTheRotorDerivatives) {
   }
 }
 
+TEST(R50Models, NominalIsParametricWithTheRotorUncertain) {
+  const Model m = load("models/r50-hover.yaml");
+  ASSERT_TRUE(m.parametric.has_value());
+  const ParametricStateSpace& p = *m.parametric;
+  EXPECT_EQ(p.num_parameters(), 40);  // the published table: 29 stability, 11 control derivatives
+  const std::vector<int> uncertain = uncertain_parameter_indices(p.parameters());
+  ASSERT_EQ(uncertain.size(), 3u);
+  const std::vector<std::pair<std::string, double>> rotor = {
+      {"Lb", 166.1}, {"Ma", 82.57}, {"tau_f", 0.04631}};
+  for (std::size_t i = 0; i < rotor.size(); ++i) {
+    const ModelParameter& q = p.parameters()[uncertain[i]];
+    EXPECT_EQ(q.name, rotor[i].first);
+    EXPECT_EQ(q.value, rotor[i].second);
+    EXPECT_EQ(q.uncertainty.kind, UncertaintyKind::kRange);
+    EXPECT_EQ(q.uncertainty.lower, rotor[i].second * 0.8);
+    EXPECT_EQ(q.uncertainty.upper, rotor[i].second * 1.2);
+  }
+  // The samples are two opposite vertices of that box.
+  const Model soft = load("models/r50-hover-soft-rotor.yaml");
+  const Model stiff = load("models/r50-hover-stiff-rotor.yaml");
+  for (const int i : uncertain) {
+    const ModelParameter& q = p.parameters()[i];
+    const bool tau = q.name == "tau_f";
+    EXPECT_EQ(soft.parametric->parameters()[i].value, tau ? q.uncertainty.upper : q.uncertainty.lower);
+    EXPECT_EQ(stiff.parametric->parameters()[i].value, tau ? q.uncertainty.lower : q.uncertainty.upper);
+  }
+  // A sample file's model is the parametric model evaluated at its values.
+  const StateSpace again = p.evaluate(soft.parametric->values());
+  EXPECT_EQ(again.a(), soft.system.a());
+  EXPECT_EQ(again.b(), soft.system.b());
+}
+
 TEST(R50Models, FlappingPoleMovesWithTheRotorTimeConstant) {
   const auto nominal = flapping_pole(load("models/r50-hover.yaml").system);
   const auto soft = flapping_pole(load("models/r50-hover-soft-rotor.yaml").system);
@@ -216,6 +248,17 @@ TEST(R50Models, JsonFixtureReadsExactlyLikeTheYaml) {
   EXPECT_EQ(json.state_descriptions, yaml.state_descriptions);
   EXPECT_EQ(json.input_descriptions, yaml.input_descriptions);
   EXPECT_EQ(json.output_descriptions, yaml.output_descriptions);
+  ASSERT_TRUE(json.parametric.has_value());
+  ASSERT_EQ(json.parametric->parameter_names(), yaml.parametric->parameter_names());
+  for (int i = 0; i < yaml.parametric->num_parameters(); ++i) {
+    const ModelParameter& j = json.parametric->parameters()[i];
+    const ModelParameter& y = yaml.parametric->parameters()[i];
+    EXPECT_EQ(j.value, y.value);
+    EXPECT_EQ(j.uncertainty.kind, y.uncertainty.kind);
+    EXPECT_EQ(j.uncertainty.lower, y.uncertainty.lower);
+    EXPECT_EQ(j.uncertainty.upper, y.uncertainty.upper);
+    EXPECT_EQ(j.lower, y.lower);
+  }
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "aerotune/lti/parametric_state_space.hpp"
 #include "aerotune/lti/state_space.hpp"
 
 namespace aerotune {
@@ -24,7 +26,13 @@ struct Model {
   std::string name;
   std::string path;  // file it was read from ("" when built in code)
   ModelMetadata metadata;
+  // The model; for a parametric one, at its parameters' values.
   StateSpace system;
+  // A parametric model's parameters and structure (`parameters:` in the
+  // file, or the model a sample file names); nullopt for numbers only.
+  std::optional<ParametricStateSpace> parametric;
+  // A sample file: the parametric model file it samples (resolved path).
+  std::string sample_of;
   // Free-text descriptions from the file, parallel to system.states(),
   // inputs() and outputs() ("" where the file gives none).
   std::vector<std::string> state_descriptions;

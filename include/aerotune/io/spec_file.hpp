@@ -7,6 +7,7 @@
 // inside a spec are relative to the spec file.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -25,6 +26,11 @@ struct SpecModel {
   std::string name;  // as the spec names it (defaults to the model file's name)
   std::string path;  // resolved path of the model file
   Model model;
+  // A sample of an uncertain model (`samples: N` on its entry): the entry's
+  // model at sample `sample_index` (1-based; 0 for the model itself) of
+  // the seed `sample_seed` (lti/model_parameter.hpp).
+  int sample_index = 0;
+  std::uint64_t sample_seed = 0;
 };
 
 struct PlantSettings {

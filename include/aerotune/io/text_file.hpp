@@ -19,4 +19,8 @@ inline constexpr std::size_t kMaxInputFileBytes = std::size_t{256} << 20;
 std::string read_text_file(const std::string& path, const std::string& what,
                            std::size_t max_bytes = kMaxInputFileBytes);
 
+// `relative` as a path beside `file` (a path inside a spec or model file
+// is relative to that file); an absolute path as given.
+std::string resolve_beside(const std::string& file, const std::string& relative);
+
 }  // namespace aerotune

@@ -113,6 +113,15 @@ class YamlNode {
   // "one per state". An empty list [] is accepted for a 0 x cols matrix.
   Eigen::MatrixXd as_matrix(int rows = -1, int cols = -1,
                             const std::string& rows_meaning = "") const;
+  // The same shape checks, giving the entries themselves (rows of cells,
+  // each at its own line with this node's key path) for a reader whose
+  // entries are not all numbers; messages about a cell start with
+  // cell_prefix(i, j) = "row i+1, column j+1: ".
+  std::vector<std::vector<YamlNode>> as_matrix_cells(int rows = -1, int cols = -1,
+                                                     const std::string& rows_meaning = "") const;
+  static std::string cell_prefix(std::size_t row, std::size_t col);
+  // A plain (unquoted) scalar that reads as a number: true and its value.
+  bool read_number(double* value) const;
 
   const YAML::Node& raw() const { return node_; }
 
