@@ -71,6 +71,28 @@ std::string soft_hard_text(double soft, double hard, bool feasible) {
                      feasible ? "feasible" : "infeasible");
 }
 
+Json active_bounds_json(const std::vector<ActiveBound>& bounds) {
+  Json list = Json::array();
+  for (const ActiveBound& b : bounds) {
+    list.push_back({{"parameter", b.name},
+                    {"value", b.value},
+                    {"side", b.upper ? "upper" : "lower"},
+                    {"bound", b.bound}});
+  }
+  return list;
+}
+
+std::string active_bounds_text(const std::vector<ActiveBound>& bounds) {
+  if (bounds.empty()) return "\nNo tuned parameter ends at a bound\n";
+  std::string out = fmt::format(
+      "\nTuned parameters at a bound ({}): the bound, not the goals, sets these\n", bounds.size());
+  for (const ActiveBound& b : bounds) {
+    out += fmt::format("  {:<16} {:>12}  at its {} bound\n", b.name, format_exact(b.value),
+                       b.upper ? "upper" : "lower");
+  }
+  return out;
+}
+
 void run_tune(const TuneCommandOptions& c) {
   const TuningSpec spec = load_tuning_spec(c.spec);
   Architecture arch = build_architecture(spec);
@@ -121,6 +143,7 @@ void run_tune(const TuneCommandOptions& c) {
     j["backend"] = to_string(s.backend);
     j["termination"] = to_string(s.termination);
     j["message"] = s.message;
+    j["active_bounds"] = active_bounds_json(s.active_bounds);
     j["gains_file"] = gains_path;
     report = j.dump(2) + "\n";
   } else {
@@ -134,6 +157,7 @@ void run_tune(const TuneCommandOptions& c) {
     if (!s.message.empty()) out += fmt::format("  {}\n", s.message);
     out += "\nGoals at the tuned gains (value <= 1 meets a goal)\n";
     out += goals_table(e);
+    out += active_bounds_text(s.active_bounds);
     out += fmt::format("\nGains written to {}\n", gains_path);
     report = std::move(out);
   }

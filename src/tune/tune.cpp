@@ -464,6 +464,21 @@ TuneResult tune(const Architecture& architecture, const std::vector<const Goal*>
         describe_value(worst), worst.value - 1.0, 100.0 * (worst.value - 1.0));
   }
 
+  for (int i = 0; i < n; ++i) {
+    const tune_detail::ParameterScale& sc = scaling.scale(i);
+    const double y = scaling.to_scaled(i, best_x[i]);
+    const bool at_lower = std::isfinite(sc.y_lower) && y - sc.y_lower <= options.active_bound_tolerance;
+    const bool at_upper = std::isfinite(sc.y_upper) && sc.y_upper - y <= options.active_bound_tolerance;
+    if (!at_lower && !at_upper) continue;
+    ActiveBound bound;
+    bound.parameter = tunables[i];
+    bound.name = architecture.parameter_ref(tunables[i]).name;
+    bound.value = best_x[i];
+    bound.upper = at_upper;
+    bound.bound = at_upper ? sc.upper : sc.lower;
+    summary.active_bounds.push_back(std::move(bound));
+  }
+
   result.tunable_values = best_x;
   result.parameters = all_values;
   for (int i = 0; i < n; ++i) result.parameters[tunables[i]] = best_x[i];

@@ -83,6 +83,10 @@ bool validate(const TuneOptions& o, std::string* message) {
     fail("nlopt_algorithm is not one of slsqp, ccsaq");
   }
   if (o.starts < 1) fail(fmt::format("starts = {} violates starts >= 1", o.starts));
+  if (!(o.active_bound_tolerance >= 0.0 && o.active_bound_tolerance < 0.5)) {
+    fail(fmt::format("active_bound_tolerance = {} violates 0 <= active_bound_tolerance < 0.5",
+                     o.active_bound_tolerance));
+  }
   if (o.threads < 0) fail(fmt::format("threads = {} violates threads >= 0 (0: all cores)", o.threads));
   if (o.max_iterations < 1) {
     fail(fmt::format("max_iterations = {} violates max_iterations >= 1", o.max_iterations));

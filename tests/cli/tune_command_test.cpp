@@ -94,6 +94,50 @@ TEST(TuneCommand, TextVerdictAndGoalTable) {
   std::remove(gains.c_str());
 }
 
+// A gain held by its bound is reported; the others are not at theirs.
+TEST(TuneCommand, ReportsTheParametersThatEndAtABound) {
+  std::string text = read_text_file(kSpec);
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+  };
+  const std::string dir = std::string(AEROTUNE_SOURCE_DIR) + "/tests/fixtures/tune/";
+  replace("file: first-order-climb.yaml", "file: " + dir + "first-order-climb.yaml");
+  replace("file: first-order-climb-slow.yaml", "file: " + dir + "first-order-climb-slow.yaml");
+  // The tracking goal wants more proportional gain than this.
+  replace("kP: {start: 0.2, lower: 0, upper: 10}", "kP: {start: 0.2, lower: 0, upper: 0.25}");
+  const std::string spec = write_temp_file(text, ".yaml");
+  const std::string gains = temp_path(".gains.yaml");
+  const CliResult r = run_cli({"tune", spec, "-o", gains, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("active_bounds"));
+  bool kp_listed = false;
+  for (const auto& b : j["active_bounds"]) {
+    const double value = b["value"].get<double>(), bound = b["bound"].get<double>();
+    EXPECT_LE(std::abs(value - bound), 1e-5) << b;
+    if (b["parameter"] == "heave.kP") {
+      kp_listed = true;
+      EXPECT_EQ(b["side"], "upper");
+      EXPECT_EQ(bound, 0.25);
+    }
+  }
+  EXPECT_TRUE(kp_listed) << j["active_bounds"];
+  const CliResult t = run_cli({"tune", spec, "-o", gains});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("Tuned parameters at a bound"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("heave.kP"), std::string::npos);
+  // The unconstrained tune ends with kP inside its bounds.
+  const CliResult free = run_cli({"tune", kSpec, "-o", gains, "--json"});
+  ASSERT_EQ(free.exit_code, 0) << free.err;
+  for (const auto& b : nlohmann::json::parse(free.out)["active_bounds"]) {
+    EXPECT_NE(b["parameter"], "heave.kP") << b;
+  }
+  std::remove(spec.c_str());
+  std::remove(gains.c_str());
+}
+
 TEST(TuneCommand, SameSeedSameGainsOnAnyThreadCount) {
   const std::string g1 = temp_path(".gains.yaml"), g2 = temp_path(".gains.yaml");
   const CliResult r1 = run_cli({"tune", kSpec, "-o", g1, "--starts", "3", "--seed", "11",

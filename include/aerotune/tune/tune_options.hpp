@@ -164,6 +164,11 @@ struct TuneOptions {
   double unbounded_sample_half_width = 1.0;
   static constexpr double kInfiniteBound = 1e20;
 
+  // A tuned parameter is reported at a bound (TuneSummary::active_bounds)
+  // when its scaled value y is within active_bound_tolerance of the
+  // bound's (y units: a bounded parameter's y spans [0, 1]), in [0, 0.5).
+  double active_bound_tolerance = 1e-6;
+
   // Ipopt only: lower bound on the epigraph variable t (soft values below
   // it are not pursued further). Without it Ipopt's filter line search
   // trades feasibility for a t far below every soft value and stalls (seen

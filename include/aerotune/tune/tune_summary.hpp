@@ -64,6 +64,16 @@ struct GoalReport {
   double frequency_hz = std::numeric_limits<double>::quiet_NaN();
 };
 
+// A tuned parameter that ends at one of its bounds: the bound, not the
+// goals, then decides its value (TuneOptions::active_bound_tolerance).
+struct ActiveBound {
+  int parameter = 0;      // architecture parameter index
+  std::string name;       // e.g. "pitch.kP"
+  double value = 0.0;     // its tuned value
+  double bound = 0.0;     // the bound it sits at
+  bool upper = false;     // the upper bound (else the lower)
+};
+
 struct TuneSummary {
   TuneBackend backend = TuneBackend::kNlopt;
   NloptAlgorithm nlopt_algorithm = NloptAlgorithm::kSlsqp;
@@ -96,6 +106,9 @@ struct TuneSummary {
   // The hard goal furthest from met at the best point (index into `goals`;
   // -1 without hard goals).
   int worst_hard = -1;
+  // Every tunable parameter at one of its bounds at the best point, in
+  // tunable_parameters() order.
+  std::vector<ActiveBound> active_bounds;
 
   // One line: "soft 0.396, hard 0.998 (feasible), start 3 of 8, converged,
   // 412 evaluations, 0.61 s".
