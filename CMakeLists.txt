@@ -57,6 +57,7 @@ target_link_libraries(aerotune_ident PRIVATE Ceres::ceres)
 aerotune_module(sim DEPS aerotune_architecture SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
                  SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared fmt::fmt)
 aerotune_module(export DEPS aerotune_sim aerotune_problem fmt::fmt)
+aerotune_module(uncertainty DEPS aerotune_problem NLopt::nlopt Threads::Threads fmt::fmt)
 aerotune_module(sweep DEPS aerotune_tune aerotune_problem aerotune_sim fmt::fmt)
 aerotune_module(report DEPS aerotune_problem nlohmann_json::nlohmann_json fmt::fmt)
 include(cmake/ReportAssets.cmake)  # the report page's charting library, embedded

@@ -16,6 +16,7 @@ if(TARGET test_export)
   target_compile_definitions(test_export PRIVATE AEROTUNE_EXE="$<TARGET_FILE:aerotune>")
 endif()
 aerotune_test(tune DEPS aerotune_tune aerotune_problem)
+aerotune_test(uncertainty DEPS aerotune_uncertainty aerotune_problem)
 aerotune_test(sweep DEPS aerotune_sweep aerotune_problem)
 aerotune_test(report DEPS aerotune_report aerotune_problem)
 # The report opened in Debian's chromium, driven by playwright-core from

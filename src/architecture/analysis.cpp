@@ -27,9 +27,9 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
     ModelAnalysis ma;
     ma.model = m;
     ma.poles = poles(cl);
-    ma.spectral_radius = spectral_radius(cl);
-    ma.min_decay_rate = -spectral_abscissa(cl);
-    ma.stable = is_stable(cl, options.min_decay);
+    ma.spectral_radius = spectral_radius(ma.poles);
+    ma.min_decay_rate = -spectral_abscissa(ma.poles, ts);
+    ma.stable = is_stable(ma.poles, ts, options.min_decay);
     out.models.push_back(std::move(ma));
   }
   // Margins and step metrics describe a stable loop.
@@ -45,6 +45,11 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
     ClosedLoopFrequencyResponse fr(arch, d.analysis_points, d.analysis_points, options.grid_rad_s);
     std::vector<Eigen::MatrixXcd> s;
     const double nyquist = kPi / ts;
+    // Every point and model on the grid at once: the margin search of each
+    // (point, model) reads it, and evaluates only its refinements.
+    const std::vector<double>& grid = fr.grid();
+    std::vector<std::vector<Eigen::MatrixXcd>> on_grid(grid.size());
+    for (std::size_t k = 0; k < grid.size(); ++k) fr.evaluate(static_cast<int>(k), on_grid[k]);
     for (std::size_t i = 0; i < d.analysis_points.size(); ++i) {
       for (int m = 0; m < arch.num_models(); ++m) {
         LoopAnalysis la;
@@ -59,8 +64,14 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
         const LoopTransfer loop = [&](double w) -> std::complex<double> {
           // DC: z = 1 is a pole of every integrator; L is unbounded there.
           if (w <= 1e-12 * nyquist) return {std::numeric_limits<double>::infinity(), 0.0};
-          fr.evaluate_at(std::min(w, nyquist), s);
-          return 1.0 / s[m](static_cast<int>(i), static_cast<int>(i)) - 1.0;
+          const auto at = std::lower_bound(grid.begin(), grid.end(), w);
+          const std::vector<Eigen::MatrixXcd>* values = &s;
+          if (at != grid.end() && *at == w) {
+            values = &on_grid[static_cast<std::size_t>(at - grid.begin())];
+          } else {
+            fr.evaluate_at(std::min(w, nyquist), s);
+          }
+          return 1.0 / (*values)[m](static_cast<int>(i), static_cast<int>(i)) - 1.0;
         };
         la.margins = compute_loop_margins(loop, options.grid_rad_s, ts, options.margins);
         out.loops.push_back(std::move(la));

@@ -179,13 +179,6 @@ std::string analysis_text(const TuningSpec& spec, const Architecture& arch,
   return out;
 }
 
-AnalysisOptions analysis_options(const TuningSpec& spec) {
-  AnalysisOptions o;
-  o.grid_rad_s = frequency_grid_rad_s(spec);
-  o.min_decay = 0.0;
-  return o;
-}
-
 void register_analyze_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("analyze", "Closed-loop poles, margins, sensitivity peaks and steps on every model");
   auto spec_path = std::make_shared<std::string>();

@@ -12,6 +12,5 @@ namespace aerotune::cli {
 // The JSON contract of `aerotune analyze --json` ; `tune --json` adds to it.
 Json analysis_json(const TuningSpec& spec, const Architecture& arch, const ArchitectureAnalysis& a);
 std::string analysis_text(const TuningSpec& spec, const Architecture& arch, const ArchitectureAnalysis& a);
-AnalysisOptions analysis_options(const TuningSpec& spec);
 
 }  // namespace aerotune::cli

@@ -22,6 +22,8 @@ void register_analyze_command(CLI::App& app);
 void register_export_command(CLI::App& app);
 // aerotune tune (src/cli/tune_command.cpp).
 void register_tune_command(CLI::App& app);
+// aerotune montecarlo (src/cli/montecarlo_command.cpp).
+void register_montecarlo_command(CLI::App& app);
 // aerotune sweep (src/cli/sweep_command.cpp).
 void register_sweep_command(CLI::App& app);
 // aerotune simulate (src/cli/simulate_command.cpp).

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   aerotune::cli::register_analyze_command(app);
   aerotune::cli::register_export_command(app);
   aerotune::cli::register_tune_command(app);
+  aerotune::cli::register_montecarlo_command(app);
   aerotune::cli::register_sweep_command(app);
   aerotune::cli::register_simulate_command(app);
   aerotune::cli::register_report_command(app);

@@ -144,6 +144,27 @@ std::vector<Pole> unstable_poles_of_channel(const StateSpace& sys, int input,
   return out;
 }
 
+double spectral_abscissa(const std::vector<Pole>& poles, double sample_time) {
+  double abscissa = -kInf;
+  for (const Pole& p : poles) abscissa = std::max(abscissa, continuous_real_part(p.value, sample_time));
+  return abscissa;
+}
+
+double spectral_radius(const std::vector<Pole>& poles) {
+  double radius = 0.0;
+  for (const Pole& p : poles) radius = std::max(radius, std::abs(p.value));
+  return radius;
+}
+
+bool is_stable(const std::vector<Pole>& poles, double sample_time, double min_decay) {
+  if (!std::isfinite(min_decay) || min_decay < 0.0) {
+    throw InputError(fmt::format("is_stable: min_decay = {} 1/s must be finite and >= 0",
+                                 min_decay));
+  }
+  const double abscissa = spectral_abscissa(poles, sample_time);
+  return abscissa < 0.0 && abscissa <= -min_decay;
+}
+
 double spectral_abscissa(const StateSpace& sys) {
   const Eigen::VectorXcd lambda = eigenvalues(sys.a());
   double abscissa = -kInf;

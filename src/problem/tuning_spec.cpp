@@ -144,6 +144,13 @@ std::vector<double> frequency_grid_rad_s(const TuningSpec& s) {
   return frequency_grid_rad_s(s.goal_context.grid, s.diagram.sample_time);
 }
 
+AnalysisOptions analysis_options(const TuningSpec& spec) {
+  AnalysisOptions o;
+  o.grid_rad_s = frequency_grid_rad_s(spec);
+  o.min_decay = 0.0;
+  return o;
+}
+
 GainsFile tuned_gains_file(const TuningSpec& spec, const Architecture& architecture,
                            const TuneOptions& options, const GoalEvaluation& goals) {
   GainsFile g = gains_from_architecture(architecture);

@@ -33,6 +33,11 @@ double spectral_radius(const StateSpace& sys);
 // equivalent continuous pole) at least `min_decay` (1/s): max Re s < 0 and
 // max Re s <= -min_decay. InputError for a negative or non-finite min_decay.
 bool is_stable(const StateSpace& sys, double min_decay = 0.0);
+// The same three from poles already computed (poles(sys), sample time
+// `sample_time` of sys): the same numbers without another eigenvalue solve.
+double spectral_abscissa(const std::vector<Pole>& poles, double sample_time);
+double spectral_radius(const std::vector<Pole>& poles);
+bool is_stable(const std::vector<Pole>& poles, double sample_time, double min_decay = 0.0);
 
 // The poles on or outside the stability boundary (|z| >= 1 discrete, Re s
 // >= 0 continuous) that input `input` excites and one of `outputs` shows:

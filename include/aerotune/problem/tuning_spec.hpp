@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "aerotune/architecture/analysis.hpp"
 #include "aerotune/architecture/architecture.hpp"
 #include "aerotune/goals/goal_context.hpp"
 #include "aerotune/goals/goal_factory.hpp"
@@ -56,6 +57,10 @@ GoalEvaluation evaluate_spec_goals(const TuningSpec& spec, const Architecture& a
 // The frequency grid (rad/s) of the spec for the architecture's sample time:
 // the goals' grid, on which analyze measures the margins too.
 std::vector<double> frequency_grid_rad_s(const TuningSpec& spec);
+
+// The options `analyze` measures with: margins on the spec's grid, every
+// pole's decay >= 0 for stability.
+AnalysisOptions analysis_options(const TuningSpec& spec);
 
 // A tuned design's gains file: gains_from_architecture(architecture), the
 // provenance (spec path and hash, engine version, the options' seed and
