@@ -11,3 +11,5 @@
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/sweep/sweep.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "aerotune/uncertainty/monte_carlo.hpp"
+#include "aerotune/uncertainty/worst_case.hpp"

@@ -5,10 +5,12 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
@@ -17,6 +19,7 @@
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "aerotune/uncertainty/worst_case.hpp"
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"
 #include "cli/goal_report.hpp"
@@ -93,12 +96,82 @@ std::string active_bounds_text(const std::vector<ActiveBound>& bounds) {
   return out;
 }
 
+// The uncertain parameters' values of a worst point, for reports.
+std::vector<std::pair<std::string, double>> uncertain_values(const TuningSpec& spec, int model,
+                                                              const Eigen::VectorXd& values) {
+  std::vector<std::pair<std::string, double>> out;
+  const auto& ps = spec.models[model].model.parametric->parameters();
+  for (const int i : uncertain_parameter_indices(ps)) out.emplace_back(ps[i].name, values[i]);
+  return out;
+}
+
+std::string values_text(const std::vector<std::pair<std::string, double>>& values) {
+  std::vector<std::string> parts;
+  for (const auto& [name, v] : values) parts.push_back(fmt::format("{} = {}", name, short_number(v)));
+  return fmt::format("{}", fmt::join(parts, ", "));
+}
+
+Json worst_case_json(const TuningSpec& spec, const WorstCaseResult& w) {
+  Json rounds = Json::array();
+  for (std::size_t r = 0; r < w.rounds.size(); ++r) {
+    const WorstCaseRound& round = w.rounds[r];
+    Json values = Json::object();
+    for (const auto& [name, v] : uncertain_values(spec, round.worst.model, round.worst.values)) values[name] = v;
+    rounds.push_back({{"round", static_cast<int>(r) + 1},
+                      {"models", round.models},
+                      {"soft", number_or_null(round.summary.soft)},
+                      {"hard", number_or_null(round.summary.hard)},
+                      {"feasible", round.summary.feasible},
+                      {"worst", {{"model", spec.models[round.worst.model].name},
+                                 {"hard", number_or_null(round.worst.hard)},
+                                 {"goal", round.worst.goal},
+                                 {"parameters", values},
+                                 {"evaluations", round.worst.evaluations}}},
+                      {"added", round.added}});
+  }
+  Json added = Json::array();
+  for (const SpecModel& m : w.added) added.push_back(m.name);
+  return {{"converged", w.converged}, {"rounds", rounds}, {"models_added", added}, {"time_s", w.time_s}};
+}
+
+std::string worst_case_text(const TuningSpec& spec, const WorstCaseResult& w) {
+  std::string out = fmt::format("\nWorst-case search ({} round{}, {}): the box of {}\n", w.rounds.size(),
+                                w.rounds.size() == 1 ? "" : "s",
+                                w.converged ? "no hard goal violated anywhere it looked"
+                                            : "still violated: the last design does not cover the box",
+                                spec.models[w.rounds.front().worst.model].name);
+  for (std::size_t r = 0; r < w.rounds.size(); ++r) {
+    const WorstCaseRound& round = w.rounds[r];
+    out += fmt::format("  round {}: tuned on {} model{} ({}), worst hard {} ({}) at {}{}\n", r + 1,
+                       round.models, round.models == 1 ? "" : "s",
+                       soft_hard_text(round.summary.soft, round.summary.hard, round.summary.feasible),
+                       value_text(round.worst.hard), round.worst.goal,
+                       values_text(uncertain_values(spec, round.worst.model, round.worst.values)),
+                       round.added ? fmt::format(": added as {}", w.added[std::count_if(
+                                         w.rounds.begin(), w.rounds.begin() + static_cast<std::ptrdiff_t>(r),
+                                         [](const WorstCaseRound& x) { return x.added; })].name)
+                                   : "");
+  }
+  return out;
+}
+
 void run_tune(const TuneCommandOptions& c) {
-  const TuningSpec spec = load_tuning_spec(c.spec);
+  const TuningSpec loaded = load_tuning_spec(c.spec);
+  TuneOptions options = loaded.tuning;
+  apply_overrides(c, options);
+  // A worst-case model: rounds of tune and search; the final set of models
+  // is what the design is analysed and recorded with.
+  std::optional<WorstCaseResult> worst_case;
+  if (!worst_case_models(loaded).empty()) {
+    WorstCaseOptions wo;
+    wo.seed = options.seed;
+    wo.threads = options.threads;
+    TuneOptions quiet = options;
+    worst_case = tune_worst_case(loaded, quiet, wo);
+  }
+  const TuningSpec spec = worst_case ? with_models(loaded, worst_case->added) : loaded;
   Architecture arch = build_architecture(spec);
   const std::vector<std::unique_ptr<Goal>> goals = make_spec_goals(spec, arch);
-  TuneOptions options = spec.tuning;
-  apply_overrides(c, options);
   const std::string gains_path = c.output.empty() ? default_gains_path(spec.path) : c.output;
   // Refuse an unwritable destination before spending the tune on it.
   check_output_directory(gains_path, "gains file");
@@ -115,7 +188,8 @@ void run_tune(const TuneCommandOptions& c) {
       return true;
     };
   }
-  const TuneResult result = tune(arch, goals, options, spec.goal_context);
+  const TuneResult result =
+      worst_case ? worst_case->result : tune(arch, goals, options, spec.goal_context);
   if (progress) fmt::print(stderr, "\n");
   const TuneSummary& s = result.summary;
 
@@ -123,11 +197,22 @@ void run_tune(const TuneCommandOptions& c) {
   // The report is the analysis of the gains as written, by the same code
   // path `analyze --gains` takes: it reproduces these numbers exactly.
   const GoalEvaluation e = evaluate_spec_goals(spec, arch, goals);
-  const std::string gains_text = format_gains_file(tuned_gains_file(spec, arch, options, e));
+  GainsFile gains_file = tuned_gains_file(spec, arch, options, e);
+  if (worst_case) {
+    for (const SpecModel& m : worst_case->added) {
+      const int of = static_cast<int>(std::find_if(loaded.models.begin(), loaded.models.end(),
+                                                   [&](const SpecModel& x) {
+                                                     return x.worst_case && m.name.rfind(x.name + "-worst-", 0) == 0;
+                                                   }) - loaded.models.begin());
+      gains_file.worst_case_models.push_back(
+          {m.name, loaded.models[of].name, uncertain_values(loaded, of, m.model.parametric->values())});
+    }
+  }
+  const std::string gains_text = format_gains_file(gains_file);
 
   const std::string verdict =
       fmt::format("Final: {}, {} evaluations, {:.2f} s", soft_hard_text(e.soft, e.hard, e.feasible),
-                  s.evaluations, s.total_time_s);
+                  s.evaluations, worst_case ? worst_case->time_s : s.total_time_s);
   std::string report;
   if (c.json) {
     const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
@@ -144,6 +229,7 @@ void run_tune(const TuneCommandOptions& c) {
     j["termination"] = to_string(s.termination);
     j["message"] = s.message;
     j["active_bounds"] = active_bounds_json(s.active_bounds);
+    if (worst_case) j["worst_case"] = worst_case_json(loaded, *worst_case);
     j["gains_file"] = gains_path;
     report = j.dump(2) + "\n";
   } else {
@@ -158,6 +244,7 @@ void run_tune(const TuneCommandOptions& c) {
     out += "\nGoals at the tuned gains (value <= 1 meets a goal)\n";
     out += goals_table(e);
     out += active_bounds_text(s.active_bounds);
+    if (worst_case) out += worst_case_text(loaded, *worst_case);
     out += fmt::format("\nGains written to {}\n", gains_path);
     report = std::move(out);
   }

@@ -73,6 +73,16 @@ std::string format_gains_file(const GainsFile& g) {
          << ", zeta: " << yaml_number(cf.zeta) << "}\n";
     }
   }
+  if (!g.worst_case_models.empty()) {
+    os << "worst_case_models:\n";
+    for (const ModelSampleRecord& m : g.worst_case_models) {
+      os << "  - {name: " << yaml_string(m.name) << ", of: " << yaml_string(m.of) << ", values: {";
+      for (std::size_t i = 0; i < m.values.size(); ++i) {
+        os << (i ? ", " : "") << m.values[i].first << ": " << yaml_number(m.values[i].second);
+      }
+      os << "}}\n";
+    }
+  }
   os << "parameters:\n";
   for (const auto& [name, value] : g.parameters) os << "  " << name << ": " << yaml_number(value) << "\n";
   if (!g.goals.empty()) {
@@ -89,7 +99,8 @@ std::string format_gains_file(const GainsFile& g) {
 GainsFile parse_gains_file(const std::string& text, const std::string& source) {
   const io::YamlNode root = io::YamlNode::load_string(text, source);
   if (!root.is_map()) root.fail("a gains file is a map with 'parameters'");
-  root.check_keys({"format", "provenance", "result", "command_filters", "parameters", "goals"});
+  root.check_keys({"format", "provenance", "result", "command_filters", "worst_case_models",
+                   "parameters", "goals"});
   GainsFile g;
   if (auto f = root.optional("format")) {
     if (f->as_string() != "aerotune-gains/1") {
@@ -121,6 +132,18 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
       node.check_keys({"wn_hz", "zeta"});
       g.command_filters.push_back({axis, node.required("wn_hz").as_finite_double(),
                                    node.required("zeta").as_finite_double(), node.where()});
+    }
+  }
+  if (auto w = root.optional("worst_case_models")) {
+    for (const auto& node : w->elements()) {
+      node.check_keys({"name", "of", "values"});
+      ModelSampleRecord m;
+      m.name = node.required("name").as_string();
+      m.of = node.required("of").as_string();
+      const io::YamlNode values = node.required("values");
+      values.expect_map();
+      for (const auto& [name, v] : values.entries()) m.values.emplace_back(name, v.as_finite_double());
+      g.worst_case_models.push_back(std::move(m));
     }
   }
   const io::YamlNode params = root.required("parameters");

@@ -314,7 +314,7 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
     if (m.is_scalar()) {
       file = m.as_string();
     } else {
-      m.check_keys({"name", "file", "samples", "seed"});
+      m.check_keys({"name", "file", "samples", "seed", "uncertainty"});
       file = m.required("file").as_string();
     }
     sm.path = resolve_beside(source, file);
@@ -326,6 +326,19 @@ SpecFile parse_spec_file(const std::string& text, const std::string& source) {
     }
     sm.name = m.is_map() ? m.get_string("name", sm.model.name) : sm.model.name;
     if (!model_names.insert(sm.name).second) m.fail(fmt::format("model name '{}' used twice", sm.name));
+    if (const auto u = m.is_map() ? m.optional("uncertainty") : std::nullopt) {
+      const std::string how = u->as_string();
+      if (how != "worst-case") {
+        u->fail(fmt::format("unknown uncertainty handling '{}'{} (worst-case; or samples: N)", how,
+                            did_you_mean(how, {"worst-case"})));
+      }
+      if (!sm.model.parametric ||
+          uncertain_parameter_indices(sm.model.parametric->parameters()).empty()) {
+        u->fail(fmt::format("model '{}' ({}) has no uncertain parameters to search", sm.name,
+                            sm.path));
+      }
+      sm.worst_case = true;
+    }
     const std::vector<SpecModel> samples = model_samples(m, sm);
     s.models.push_back(std::move(sm));
     for (const SpecModel& sample : samples) {

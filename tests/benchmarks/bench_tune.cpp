@@ -16,6 +16,7 @@
 
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
+#include "aerotune/uncertainty/worst_case.hpp"
 #include "support/reference_problem.hpp"
 
 namespace aerotune {
@@ -84,6 +85,30 @@ BENCHMARK(BM_ReferenceTuneAllThreads)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
+
+// Worst-case tuning of the reference spec over Lb, Ma, tau_f +-20 %
+// (specs/r50-inner-loop-worst-case.yaml): rounds of tune (the spec's 8
+// starts, every thread) and box search until no hard goal is violated.
+// The "< 10 s" target of issue 19.
+void BM_WorstCaseReferenceTune(benchmark::State& state) {
+  const TuningSpec spec = load_tuning_spec(testing::source_path("specs/r50-inner-loop-worst-case.yaml"));
+  TuneOptions options = spec.tuning;
+  options.threads = 0;
+  WorstCaseResult last;
+  for (auto _ : state) {
+    last = tune_worst_case(spec, options, WorstCaseOptions{});
+    benchmark::DoNotOptimize(last.result.tunable_values.data());
+  }
+  state.counters["rounds"] = static_cast<double>(last.rounds.size());
+  state.counters["models_added"] = static_cast<double>(last.added.size());
+  state.counters["converged"] = last.converged ? 1 : 0;
+  state.counters["soft"] = last.result.summary.soft;
+  state.counters["worst_hard"] = last.rounds.back().worst.hard;
+  int search = 0;
+  for (const WorstCaseRound& r : last.rounds) search += r.worst.evaluations;
+  state.counters["search_evals"] = search;
+}
+BENCHMARK(BM_WorstCaseReferenceTune)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace aerotune

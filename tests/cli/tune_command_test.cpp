@@ -138,6 +138,45 @@ TEST(TuneCommand, ReportsTheParametersThatEndAtABound) {
   std::remove(gains.c_str());
 }
 
+// uncertainty: worst-case: rounds reported, the model set in the gains file.
+TEST(TuneCommand, WorstCaseRoundsAndTheModelSetInTheGainsFile) {
+  const std::string dir = std::string(AEROTUNE_SOURCE_DIR) + "/tests/fixtures/uncertainty/";
+  std::string text = read_text_file(dir + "uncertain-climb-spec.yaml");
+  const std::string from = "file: uncertain-climb.yaml}";
+  text.replace(text.find(from), from.size(),
+               "file: " + dir + "uncertain-climb.yaml, uncertainty: worst-case}");
+  const std::string spec = write_temp_file(text, ".yaml");
+  const std::string gains = temp_path(".gains.yaml");
+  const CliResult r = run_cli({"tune", spec, "-o", gains, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("worst_case"));
+  const auto& w = j["worst_case"];
+  EXPECT_EQ(w["converged"], true);
+  ASSERT_GE(w["rounds"].size(), 2u);
+  EXPECT_EQ(w["rounds"][0]["models"], 1);
+  EXPECT_EQ(w["rounds"][0]["added"], true);
+  EXPECT_GT(w["rounds"][0]["worst"]["hard"].get<double>(), 1.0);
+  EXPECT_TRUE(w["rounds"][0]["worst"]["parameters"].contains("pole"));
+  EXPECT_EQ(w["rounds"].back()["added"], false);
+  EXPECT_EQ(w["models_added"][0], "nominal-worst-1");
+  // Every goal is reported on every model of the final set.
+  EXPECT_EQ(j["goals"].size(), 5u * (w["models_added"].size() + 1));
+  const std::string file = read_text_file(gains);
+  EXPECT_NE(file.find("worst_case_models:\n  - {name: \"nominal-worst-1\", of: \"nominal\", values: {pole: "),
+            std::string::npos)
+      << file;
+  EXPECT_NE(file.find("models: [\"nominal\", \"nominal-worst-1\""), std::string::npos) << file;
+  // The file reads back (analyze of the nominal model at these gains).
+  const CliResult a = run_cli({"analyze", spec, "--gains", gains, "--json"});
+  EXPECT_EQ(a.exit_code, 0) << a.err;
+  const CliResult t = run_cli({"tune", spec, "-o", gains});
+  EXPECT_NE(t.out.find("Worst-case search ("), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("round 1: tuned on 1 model"), std::string::npos) << t.out;
+  std::remove(spec.c_str());
+  std::remove(gains.c_str());
+}
+
 TEST(TuneCommand, SameSeedSameGainsOnAnyThreadCount) {
   const std::string g1 = temp_path(".gains.yaml"), g2 = temp_path(".gains.yaml");
   const CliResult r1 = run_cli({"tune", kSpec, "-o", g1, "--starts", "3", "--seed", "11",

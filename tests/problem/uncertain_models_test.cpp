@@ -56,6 +56,30 @@ TEST(UncertainModels, SamplesAreDrawsOfTheParametricModel) {
   EXPECT_EQ(a.num_models(), 4);
 }
 
+TEST(UncertainModels, WorstCaseEntry) {
+  const TuningSpec s = parse_tuning_spec(
+      reference_with_models("models:\n  - {name: nominal, file: ../models/r50-hover.yaml, "
+                            "uncertainty: worst-case}\n"),
+      source("specs/x.yaml"));
+  ASSERT_EQ(s.models.size(), 1u);
+  EXPECT_TRUE(s.models[0].worst_case);
+  const std::string where = source("specs/x.yaml");
+  EXPECT_EQ(error_of([&] {
+              parse_tuning_spec(reference_with_models("models:\n  - {file: ../models/r50-hover.yaml, "
+                                                      "uncertainty: worst-cse}\n"),
+                                where);
+            }),
+            where + ":14: models[0].uncertainty: unknown uncertainty handling 'worst-cse' (did you "
+                    "mean 'worst-case'?) (worst-case; or samples: N)");
+  EXPECT_EQ(error_of([&] {
+              parse_tuning_spec(reference_with_models("models:\n  - {file: ../models/r50-hover-soft-rotor.yaml, "
+                                                      "uncertainty: worst-case}\n"),
+                                where);
+            }),
+            where + ":14: models[0].uncertainty: model 'r50-hover-soft-rotor' (" +
+                source("models/r50-hover-soft-rotor.yaml") + ") has no uncertain parameters to search");
+}
+
 TEST(UncertainModels, Errors) {
   const std::string where = source("specs/x.yaml");
   EXPECT_EQ(error_of([&] {

@@ -28,6 +28,14 @@ struct CommandFilterRecord {
   std::string location;  // "file:line: key.path" when read from a file
 };
 
+// A model a worst-case tune added to the set: the uncertain model `of` at
+// the worst point found (only the uncertain parameters' values).
+struct ModelSampleRecord {
+  std::string name;
+  std::string of;
+  std::vector<std::pair<std::string, double>> values;
+};
+
 struct GainsFile {
   // Provenance.
   std::string spec_path;
@@ -42,6 +50,8 @@ struct GainsFile {
   std::optional<bool> feasible;
   std::vector<GoalRecord> goals;
   std::vector<CommandFilterRecord> command_filters;
+  // The models a worst-case tune added (their names are in `models` too).
+  std::vector<ModelSampleRecord> worst_case_models;
   // Every parameter by global name, in architecture order.
   std::vector<std::pair<std::string, double>> parameters;
   // Where they were read (1-based lines; 0 when not read from a file), for

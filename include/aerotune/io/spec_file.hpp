@@ -31,6 +31,10 @@ struct SpecModel {
   // the seed `sample_seed` (lti/model_parameter.hpp).
   int sample_index = 0;
   std::uint64_t sample_seed = 0;
+  // `uncertainty: worst-case` on its entry: `tune` searches the model's
+  // uncertainty box for the parameters that make the hard goals worst and
+  // tunes on those too (uncertainty/worst_case.hpp).
+  bool worst_case = false;
 };
 
 struct PlantSettings {
