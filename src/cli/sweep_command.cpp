@@ -31,6 +31,7 @@ struct SweepCommandOptions {
   double from_hz = std::nan(""), step_hz = 0.1, to_hz = std::nan(""), tolerance_hz = 0.02;
   double step_deg = 30.0, rate_step = 5.0, actuator_limit = 1.0, simulation_s = 5.0;
   bool together = false;
+  bool no_second_phase = false;
   int starts = 1;
   std::uint64_t seed = 0;
   int threads = 0;
@@ -97,6 +98,9 @@ Json step_json(const SweepStep& s) {
           {"peak_actuator_on", s.peak_actuator_name},
           {"ok", s.ok},
           {"stopped_by", s.stopped_by},
+          {"second_phase", {{"refined", s.refined},
+                            {"soft_sum_before", number_or_null(s.soft_sum_before)},
+                            {"soft_sum_after", number_or_null(s.soft_sum_after)}}},
           {"evaluations", s.evaluations},
           {"time_s", s.time_s}};
 }
@@ -110,6 +114,7 @@ void run_sweep_command(const SweepCommandOptions& c) {
   o.to_hz = c.to_hz;
   o.tolerance_hz = c.tolerance_hz;
   o.together = c.together;
+  o.second_phase = !c.no_second_phase;
   o.step_deg = c.step_deg;
   o.rate_step = c.rate_step;
   o.actuator_limit = c.actuator_limit;
@@ -152,6 +157,7 @@ void run_sweep_command(const SweepCommandOptions& c) {
                       {"wn_hz", number_or_null(a.wn_hz)},
                       {"stopped_by", a.stopped_by},
                       {"t90_s", number_or_null(a.t90_s)},
+                      {"t90_reference_s", number_or_null(a.t90_reference_s)},
                       {"peak_actuator", number_or_null(a.peak_actuator)},
                       {"start_hz", number_or_null(a.start_hz)},
                       {"notes", notes}});
@@ -169,13 +175,16 @@ void run_sweep_command(const SweepCommandOptions& c) {
     std::string out = fmt::format("Sweep of {} ({}), {} steps, {:.1f} s\n", spec.path,
                                   o.together ? "axes together" : "one axis at a time",
                                   r.steps.size(), r.time_s);
-    out += fmt::format("  {:<8} {:>9} {:>11}  {:<34} {:>8} {:>14}\n", "axis", "start Hz",
-                       "highest Hz", "stopped by", "t90 s", "peak actuator");
+    out += fmt::format("  {:<8} {:>9} {:>11}  {:<34} {:>8} {:>12} {:>14}\n", "axis", "start Hz",
+                       "highest Hz", "stopped by", "t90 s", "filter t90 s", "peak actuator");
     for (const SweepAxisResult& a : r.axes) {
-      out += fmt::format("  {:<8} {:>9} {:>11}  {:<34} {:>8} {:>14}\n", a.axis,
+      out += fmt::format("  {:<8} {:>9} {:>11}  {:<34} {:>8} {:>12} {:>14}\n", a.axis,
                          short_number(a.start_hz, 4), short_number(a.wn_hz, 4), a.stopped_by,
-                         short_number(a.t90_s, 3), short_number(a.peak_actuator, 3));
+                         short_number(a.t90_s, 3), short_number(a.t90_reference_s, 3),
+                         short_number(a.peak_actuator, 3));
     }
+    out += o.second_phase ? "  (second phase on: after each re-tune the other soft pieces lowered, the worst held)\n"
+                          : "  (second phase off)\n";
     out += fmt::format("Final gains: {}{}\n", r.feasible ? "every hard goal met" : "HARD GOALS NOT MET",
                        c.gains_out.empty() ? " (not written: give --gains-out FILE)"
                                            : ", written to " + c.gains_out);
@@ -207,6 +216,8 @@ void register_sweep_command(CLI::App& app) {
   cmd->add_option("--simulation-s", c->simulation_s, "Simulated time of the large step (s)")
       ->capture_default_str();
   cmd->add_flag("--together", c->together, "Move every swept axis at once (default: one at a time)");
+  cmd->add_flag("--no-second-phase", c->no_second_phase,
+                "Skip the second phase (lowering every soft goal but the worst after each re-tune)");
   cmd->add_option("--starts", c->starts,
                   "Starts per re-tune (1: warm start from the previous step's gains)")
       ->capture_default_str();

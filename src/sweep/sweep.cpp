@@ -13,6 +13,7 @@
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "aerotune/tune/soft_refinement.hpp"
 #include "aerotune/tune/tune.hpp"
 
 namespace aerotune {
@@ -161,6 +162,7 @@ class SweepRunner {
         if (s.ok && s.wn_hz == r.wn_hz && !s.axes.empty() && s.axes.front() == axis.name) {
           r.t90_s = 0.0;
           for (double t : s.t90_by_model_s) r.t90_s = std::max(r.t90_s, t);
+          r.t90_reference_s = s.t90_reference_s;
           r.peak_actuator = s.peak_actuator;
         }
       }
@@ -200,6 +202,25 @@ class SweepRunner {
     s.hard = summary.hard;
     s.feasible = summary.feasible;
     s.evaluations = summary.evaluations;
+    if (options_.second_phase && summary.feasible) {
+      SoftRefinementOptions refine;
+      refine.soft_tolerance = tune_options.soft_tolerance;
+      refine.max_evaluations = options_.second_phase_evaluations;
+      std::vector<const Goal*> goals;
+      for (const auto& g : goals_) goals.push_back(g.get());
+      const SoftRefinementResult r = refine_soft_goals(trial, goals, tuned.tunable_values,
+                                                       tune_options, refine, spec_.goal_context);
+      s.soft_sum_before = r.sum_before;
+      s.soft_sum_after = r.sum_after;
+      s.refined = r.improved;
+      s.evaluations += r.evaluations;
+      if (r.improved) {
+        const std::vector<int> tunables = trial.tunable_parameters();
+        trial.set_parameters(tunables, r.tunable_values);
+        s.soft = r.worst_after;
+        s.hard = r.hard_after;
+      }
+    }
     if (summary.worst_hard >= 0) {
       const GoalReport& w = summary.goals[summary.worst_hard];
       s.worst_goal = w.name;
@@ -285,6 +306,11 @@ void SweepOptions::validate() const {
   positive("rate_step", rate_step);
   positive("actuator_limit", actuator_limit);
   positive("simulation_s", simulation_s);
+  if (second_phase_evaluations < 2) {
+    throw InputError(fmt::format(
+        "sweep options: second_phase_evaluations = {} violates second_phase_evaluations >= 2",
+        second_phase_evaluations));
+  }
   std::string message;
   if (!aerotune::validate(tune, &message)) throw InputError(message);
 }

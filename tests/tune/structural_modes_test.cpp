@@ -26,12 +26,6 @@ TuningSpec spec_with_structural_modes(double coupling) {
   return spec;
 }
 
-AnalysisOptions analysis_options(const TuningSpec& spec) {
-  AnalysisOptions o;
-  o.grid_rad_s = frequency_grid_rad_s(spec);
-  return o;
-}
-
 // A mode's peak in p/dlat is coupling / (2 zeta): 0.5 puts twenty peaks of
 // 12.5 rad/s per unit stick across the rate loop's roll-off, against the
 // rigid body's few rad/s.

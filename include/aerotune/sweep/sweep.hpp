@@ -58,6 +58,12 @@ struct SweepOptions {
   // Options of each re-tune. The sweep sets the start values (the previous
   // good step's gains); `starts` beyond 1 adds seeded random starts.
   TuneOptions tune;
+  // After each feasible re-tune, the second phase (tune/soft_refinement.hpp):
+  // the worst soft value held within tune.soft_tolerance, every hard goal
+  // met, the sum of the soft pieces lowered, so every axis tracks as well
+  // as it can and no gain sits at a bound without cause.
+  bool second_phase = true;
+  int second_phase_evaluations = 100;  // goal-set evaluations at most, >= 2
 
   // Throws InputError naming the violated rule.
   void validate() const;
@@ -72,7 +78,11 @@ struct SweepStep {
   double wn_hz = kNaN;
   double t90_reference_s = kNaN;        // t90 of the command filter's own step (first axis)
   std::vector<double> t90_by_model_s;   // achieved t90 (linear closed loop, unit step), per model
-  double soft = kNaN, hard = kNaN;      // after the re-tune
+  double soft = kNaN, hard = kNaN;      // after the re-tune (and the second phase)
+  // The second phase: the sum of the soft pieces before and after (NaN
+  // when it did not run), and whether its design was taken.
+  double soft_sum_before = kNaN, soft_sum_after = kNaN;
+  bool refined = false;
   bool feasible = false;
   std::string worst_goal, worst_model;  // the hard goal closest to (or furthest past) its bound
   double worst_value = kNaN;
@@ -94,6 +104,8 @@ struct SweepAxisResult {
   // reached while still good), or "first step: ..." when nothing was good.
   std::string stopped_by;
   double t90_s = std::numeric_limits<double>::quiet_NaN();  // achieved, slowest model, at wn_hz
+  // The command filter's own t90 at wn_hz: the response asked for.
+  double t90_reference_s = std::numeric_limits<double>::quiet_NaN();
   double peak_actuator = std::numeric_limits<double>::quiet_NaN();  // at wn_hz
 };
 
