@@ -147,7 +147,9 @@ std::string model_with_a_entry(int row, const std::string& value, const std::str
   std::string text = slurp(std::string(AEROTUNE_SOURCE_DIR) + "/models/r50-hover.yaml");
   std::size_t bracket = text.find('[', text.find("A:"));
   for (int r = 0; r < row; ++r) bracket = text.find('[', bracket + 1);
-  const auto first = text.find_first_of("-0123456789", bracket);
+  // The row's first entry, a number or a parameter's name (the model is
+  // parametric): a number in its place either way.
+  const auto first = text.find_first_not_of(' ', bracket + 1);
   const auto last = text.find_first_of(",]", first);
   text.replace(first, last - first, value);
   const std::string model = std::string(AEROTUNE_SOURCE_DIR) + "/models/.hardening-" + tag + "-" +

@@ -23,9 +23,14 @@ TEST(SweepCommand, JsonCsvAndGainsThatPassAnalyze) {
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["axes"].size(), 1u);
   const auto& roll = j["axes"][0];
-  for (const char* key : {"axis", "wn_hz", "stopped_by", "t90_s", "peak_actuator"}) {
+  for (const char* key : {"axis", "wn_hz", "stopped_by", "t90_s", "t90_reference_s", "peak_actuator"}) {
     EXPECT_TRUE(roll.contains(key)) << key;
   }
+  // The filter's own t90 at the highest good wn: a critically damped
+  // second order reaches 90 % at 3.8897 / wn.
+  EXPECT_NEAR(roll["t90_reference_s"].get<double>(),
+              3.8897 / (2.0 * M_PI * roll["wn_hz"].get<double>()), 0.006);
+  EXPECT_TRUE(j["steps"][0].contains("second_phase"));
   EXPECT_EQ(roll["axis"], "roll");
   EXPECT_EQ(roll["stopped_by"], "actuator");
   // A wn / (2 e) = 1 for A = 30 deg: 1.652 Hz, a little less with feedback.
