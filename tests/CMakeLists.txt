@@ -41,9 +41,11 @@ if(AEROTUNE_BUILD_BENCHMARKS)
     target_link_libraries(${bench_name} PRIVATE ${AEROTUNE_ALL_MODULES} benchmark::benchmark)
     target_compile_definitions(${bench_name} PRIVATE AEROTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
-  # bench_report also times the command itself.
+  # bench_report and bench_large_model also time the command itself.
   add_dependencies(bench_report aerotune)
   target_compile_definitions(bench_report PRIVATE AEROTUNE_EXE="$<TARGET_FILE:aerotune>")
+  add_dependencies(bench_large_model aerotune)
+  target_compile_definitions(bench_large_model PRIVATE AEROTUNE_EXE="$<TARGET_FILE:aerotune>")
 endif()
 
 # The installed package, used by a separate project (examples/consumer).

@@ -5,10 +5,7 @@
 // executable run as a user runs it (start-up, spec and models read, the
 // page written atomically), against the one second.
 #include <benchmark/benchmark.h>
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -18,8 +15,7 @@
 #include "aerotune/report/design_figures.hpp"
 #include "aerotune/report/report_page.hpp"
 #include "support/reference_problem.hpp"
-
-extern char** environ;
+#include "support/run_quietly.hpp"
 
 namespace aerotune {
 namespace {
@@ -79,23 +75,13 @@ void BM_ReportCommand(benchmark::State& state) {
   const std::string out = std::string(P_tmpdir) + "/aerotune-bench-report-" + std::to_string(::getpid()) + ".html";
   std::vector<std::string> argv = {AEROTUNE_EXE, "report", "specs/r50-inner-loop.yaml", "--gains",
                                    "tests/fixtures/tune/r50.gains.yaml", "-o", out};
-  std::vector<char*> args;
-  for (std::string& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   if (::chdir(AEROTUNE_SOURCE_DIR) != 0) state.SkipWithError("cannot enter the source directory");
   for (auto _ : state) {
-    pid_t pid = 0;
-    int status = 0;
-    if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) != 0 ||
-        ::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (!testing::run_quietly(argv)) {
       state.SkipWithError("aerotune report failed");
       break;
     }
   }
-  posix_spawn_file_actions_destroy(&actions);
   struct stat st {};
   if (::stat(out.c_str(), &st) == 0) state.counters["bytes"] = static_cast<double>(st.st_size);
   std::remove(out.c_str());

@@ -3,20 +3,26 @@
 // (start values, bounds, the reference goals), tuned
 // with one start on one thread and with N starts on every thread.
 // Counters: the result (soft, hard, feasible) and the work (evaluations,
-// iterations) per tune.
+// iterations) per tune. The same spec on plants grown by lightly damped
+// structural modes on p and q (tests/support/structural_modes.hpp) gives
+// the cost's growth with the plant's order.
 //
 //   bench_tune --benchmark_filter=OneStart   # the "< 0.1 s per start" target
+//   bench_tune --benchmark_filter=Structural # 14, 54, 114, 314 states
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "support/reference_problem.hpp"
+#include "support/structural_modes.hpp"
 
 namespace aerotune {
 namespace {
@@ -26,19 +32,26 @@ struct ReferenceProblem {
   Architecture architecture;
   std::vector<std::unique_ptr<Goal>> goals;  // the spec's: what `aerotune tune` solves
 
-  ReferenceProblem()
-      : spec(testing::reference_spec()),
+  explicit ReferenceProblem(TuningSpec s)
+      : spec(std::move(s)),
         architecture(build_architecture(spec)),
         goals(make_spec_goals(spec, architecture)) {}
 };
 
 const ReferenceProblem& reference() {
-  static const ReferenceProblem problem;
+  static const ReferenceProblem problem(testing::reference_spec());
   return problem;
 }
 
-void run(benchmark::State& state, const TuneOptions& options) {
-  const ReferenceProblem& p = reference();
+// The reference spec on plants of `states` states (14: the R-50 models).
+const ReferenceProblem& structural(int states) {
+  static std::map<int, std::unique_ptr<ReferenceProblem>> problems;
+  auto& p = problems[states];
+  if (!p) p = std::make_unique<ReferenceProblem>(testing::spec_with_states(testing::reference_spec(), states));
+  return *p;
+}
+
+void run(benchmark::State& state, const TuneOptions& options, const ReferenceProblem& p = reference()) {
   TuneSummary last;
   for (auto _ : state) {
     TuneResult r = tune(p.architecture, p.goals, options, p.spec.goal_context);
@@ -52,6 +65,10 @@ void run(benchmark::State& state, const TuneOptions& options) {
   state.counters["gradient_evals"] = last.gradient_evaluations;
   state.counters["iterations"] = last.iterations;
   state.counters["threads"] = last.threads;
+  // Seconds per goal-set evaluation (the tune's time over its evaluations).
+  state.counters["per_evaluation"] = benchmark::Counter(
+      static_cast<double>(last.evaluations) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(std::string(to_string(last.termination)));
   // AEROTUNE_BENCH_REPORT=1: the full report of the last tune on stderr.
   if (std::getenv("AEROTUNE_BENCH_REPORT") != nullptr) std::cerr << last.full_report();
@@ -84,6 +101,45 @@ BENCHMARK(BM_ReferenceTuneAllThreads)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
+
+// range(0): the plant's order (14, 54, 114, 314), every model; one SLSQP
+// start (the spec's) on one thread.
+void BM_StructuralTuneOneStart(benchmark::State& state) {
+  const ReferenceProblem& p = structural(static_cast<int>(state.range(0)));
+  TuneOptions options = p.spec.tuning;
+  options.starts = 1;
+  options.threads = 1;
+  run(state, options, p);
+}
+BENCHMARK(BM_StructuralTuneOneStart)
+    ->Arg(14)
+    ->Arg(54)
+    ->Arg(114)
+    ->Arg(314)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// range(0): the plant's order; one evaluation of every spec goal on every
+// model with gradients, at the spec's start, after a warm-up evaluation.
+void BM_StructuralEvaluation(benchmark::State& state) {
+  const ReferenceProblem& p = structural(static_cast<int>(state.range(0)));
+  Architecture arch = p.architecture;
+  GoalContext context(arch, p.spec.goal_context);
+  std::vector<GoalValue> out;
+  context.prepare();
+  for (const auto& g : p.goals) g->evaluate(context, true, out);
+  for (auto _ : state) {
+    context.prepare();
+    for (const auto& g : p.goals) g->evaluate(context, true, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_StructuralEvaluation)
+    ->Arg(14)
+    ->Arg(54)
+    ->Arg(114)
+    ->Arg(314)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace aerotune

@@ -9,12 +9,15 @@
 // g c / (2 zeta w). States: the model's, then (eta_i, eta_i') per mode.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "aerotune/core/constants.hpp"
 #include "aerotune/lti/state_space.hpp"
+#include "aerotune/problem/tuning_spec.hpp"
 
 namespace aerotune::testing {
 
@@ -61,6 +64,56 @@ inline StateSpace with_structural_modes(const StateSpace& model, const Structura
   }
   return StateSpace(a, b, c, model.d(), model.sample_time(), states, model.inputs(),
                     model.outputs());
+}
+
+// The modes that make an R-50 model (14 states) a plant of `states` states
+// (14 + 2 k): k modes over 12-40 Hz, zeta 0.02, their coupling shared so
+// that the modes together weigh as twenty of coupling 0.2 would, whatever
+// their number (below the 0.5 that makes the spec's start unstable).
+inline StructuralModes structural_modes_for_states(int states, int base_states = 14) {
+  StructuralModes m;
+  m.count = (states - base_states) / 2;
+  m.coupling = m.count > 0 ? 0.2 * 20.0 / m.count : 0.0;
+  return m;
+}
+
+// The reference spec with every model grown to `states` states.
+inline TuningSpec spec_with_states(const TuningSpec& reference, int states) {
+  TuningSpec spec = reference;
+  for (SpecModel& m : spec.models) {
+    const StructuralModes modes = structural_modes_for_states(states, m.model.system.num_states());
+    if (modes.count > 0) m.model.system = with_structural_modes(m.model.system, modes);
+  }
+  return spec;
+}
+
+// `sys` as a model file (docs/model-format.md), every number written so
+// that it reads back exactly.
+inline std::string model_file_text(const StateSpace& sys, const std::string& name,
+                                   const std::string& description) {
+  std::string out = fmt::format(
+      "format: aerotune-model/1\nname: {}\nmetadata:\n  description: \"{}\"\nsample_time: {}\n",
+      name, description, sys.sample_time());
+  const auto channels = [&out](const char* key, const Channels& list) {
+    out += fmt::format("{}:\n", key);
+    for (const Channel& c : list) out += fmt::format("  - {{name: {}, unit: \"{}\"}}\n", c.name, c.unit);
+  };
+  channels("states", sys.states());
+  channels("inputs", sys.inputs());
+  channels("outputs", sys.outputs());
+  const auto matrix = [&out](const char* key, const Eigen::MatrixXd& m) {
+    out += fmt::format("{}:\n", key);
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      out += "  - [";
+      for (Eigen::Index j = 0; j < m.cols(); ++j) out += fmt::format(j == 0 ? "{}" : ", {}", m(i, j));
+      out += "]\n";
+    }
+  };
+  matrix("A", sys.a());
+  matrix("B", sys.b());
+  matrix("C", sys.c());
+  matrix("D", sys.d());
+  return out;
 }
 
 }  // namespace aerotune::testing

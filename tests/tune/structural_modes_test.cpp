@@ -10,6 +10,7 @@
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
+#include "aerotune/io/model_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/tune/tune.hpp"
 #include "support/reference_problem.hpp"
@@ -86,6 +87,37 @@ TEST(StructuralModes, TheTuneStabilisesTheStartFirst) {
   for (const ModelAnalysis& m : a.models) {
     EXPECT_TRUE(m.stable) << "model " << m.model << ": spectral radius " << m.spectral_radius;
     EXPECT_TRUE(m.unstable_axes.empty());
+  }
+}
+
+// The benchmark plants (bench_tune, bench_large_model): the orders they are
+// named by, and a model file that reads back to the same system exactly.
+TEST(StructuralModes, TheBenchmarkPlantsHaveTheirOrder) {
+  for (const int states : {14, 54, 114, 314}) {
+    const TuningSpec spec = testing::spec_with_states(testing::reference_spec(), states);
+    for (const SpecModel& m : spec.models) EXPECT_EQ(m.model.system.num_states(), states) << m.name;
+  }
+  const testing::StructuralModes large = testing::structural_modes_for_states(2000);
+  EXPECT_EQ(large.count, 993);
+  EXPECT_DOUBLE_EQ(large.coupling * large.count, 0.2 * 20.0);
+}
+
+TEST(StructuralModes, TheModelFileReadsBackExactly) {
+  const StateSpace sys = testing::spec_with_states(testing::reference_spec(), 54).models[0].model.system;
+  const Model m = parse_model(testing::model_file_text(sys, "r50-54", "a test"), "r50-54.yaml");
+  EXPECT_EQ(m.name, "r50-54");
+  EXPECT_EQ(m.system.sample_time(), sys.sample_time());
+  EXPECT_EQ(m.system.a(), sys.a());
+  EXPECT_EQ(m.system.b(), sys.b());
+  EXPECT_EQ(m.system.c(), sys.c());
+  EXPECT_EQ(m.system.d(), sys.d());
+  ASSERT_EQ(m.system.states().size(), sys.states().size());
+  for (std::size_t i = 0; i < sys.states().size(); ++i) {
+    EXPECT_EQ(m.system.states()[i].name, sys.states()[i].name);
+    EXPECT_EQ(m.system.states()[i].unit, sys.states()[i].unit);
+  }
+  for (std::size_t i = 0; i < sys.outputs().size(); ++i) {
+    EXPECT_EQ(m.system.outputs()[i].name, sys.outputs()[i].name);
   }
 }
 
