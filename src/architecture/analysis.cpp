@@ -16,6 +16,9 @@ namespace aerotune {
 ArchitectureAnalysis analyze_architecture(const Architecture& arch, const AnalysisOptions& options) {
   if (options.grid_rad_s.size() < 2) throw InputError("analysis: the frequency grid needs >= 2 points");
   if (!(options.step_horizon_s > 0)) throw InputError("analysis: step_horizon_s must be > 0");
+  if (!std::isfinite(options.min_decay) || options.min_decay < 0.0) {
+    throw InputError(fmt::format("analysis: min_decay = {} 1/s must be finite and >= 0", options.min_decay));
+  }
   const Diagram& d = arch.diagram();
   const double ts = arch.sample_time();
   ArchitectureAnalysis out;
@@ -27,9 +30,10 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
     ModelAnalysis ma;
     ma.model = m;
     ma.poles = poles(cl);
-    ma.spectral_radius = spectral_radius(cl);
-    ma.min_decay_rate = -spectral_abscissa(cl);
-    ma.stable = is_stable(cl, options.min_decay);
+    ma.spectral_radius = spectral_radius(ma.poles);
+    ma.min_decay_rate = -spectral_abscissa(ma.poles, ts);
+    // is_stable's rule (max Re s < 0 and <= -min_decay) on the same poles.
+    ma.stable = ma.min_decay_rate > 0.0 && ma.min_decay_rate >= options.min_decay;
     out.models.push_back(std::move(ma));
   }
   // Margins and step metrics describe a stable loop.

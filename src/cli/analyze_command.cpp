@@ -16,6 +16,7 @@
 #include "cli/format.hpp"
 #include "cli/goal_report.hpp"
 #include "cli/output.hpp"
+#include "cli/progress_line.hpp"
 
 namespace aerotune::cli {
 
@@ -198,12 +199,18 @@ void register_analyze_command(CLI::App& app) {
   cmd->add_flag("--json", *json, "Machine-readable output");
   cmd->callback([=] {
     check_output_directory(*out, "report");
+    ProgressLine progress("analyze");
+    progress.stage("reading the spec and its models");
     const TuningSpec spec = load_tuning_spec(*spec_path);
+    progress.stage("building the architecture");
     Architecture arch = build_architecture(spec);
     if (!gains_path->empty()) apply_gains(load_gains_file(*gains_path), *gains_path, arch);
+    progress.stage("closed-loop poles, margins and steps");
     const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
     // The spec's goals at these gains, by the code path `tune` reports with.
+    progress.stage("the spec's goals");
     const GoalEvaluation goals = evaluate_spec_goals(spec, arch, make_spec_goals(spec, arch));
+    progress.finish();
     std::string text;
     if (*json) {
       Json j = analysis_json(spec, arch, a);

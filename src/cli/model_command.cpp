@@ -22,6 +22,7 @@
 #include "cli/commands.hpp"
 #include "cli/frequency_grid.hpp"
 #include "cli/output.hpp"
+#include "cli/progress_line.hpp"
 
 namespace aerotune::cli {
 
@@ -75,8 +76,9 @@ PoleSummary summarize_poles(const StateSpace& sys) {
     s.unstable_count += region == PoleRegion::kUnstable ? 1 : 0;
     s.boundary_count += region == PoleRegion::kBoundary ? 1 : 0;
   }
-  s.stable = is_stable(sys) && s.boundary_count == 0;
-  s.abscissa = sys.num_states() > 0 ? spectral_abscissa(sys) : -INFINITY;
+  // From the poles above: the eigenvalues are computed once.
+  s.abscissa = sys.num_states() > 0 ? spectral_abscissa(s.poles, sys.sample_time()) : -INFINITY;
+  s.stable = s.abscissa < 0.0 && s.boundary_count == 0;
   return s;
 }
 
@@ -359,8 +361,13 @@ void register_model_commands(CLI::App& app) {
   info_cmd->add_option("FILE", info->file, "Model file (.yaml or .json)")->required();
   info_cmd->add_flag("--json", info->json, "Print a JSON document instead of text");
   info_cmd->callback([info] {
+    ProgressLine progress("model info");
+    progress.stage("reading the model");
     const Model m = load_model_file(info->file);
-    emit(info->json ? info_json(m) : info_text(m), "");
+    progress.stage(fmt::format("poles of {} states", m.system.num_states()));
+    const std::string text = info->json ? info_json(m) : info_text(m);
+    progress.finish();
+    emit(text, "");
   });
 
   auto fr = std::make_shared<FreqrespOptions>();
@@ -379,6 +386,8 @@ void register_model_commands(CLI::App& app) {
     // Flags first: a bad grid should not wait for a large model to load.
     const std::vector<double> hz = parse_frequency_grid(fr->hz, "--hz");
     check_output_directory(fr->output, "frequency response");
+    ProgressLine progress("model freqresp");
+    progress.stage("reading the model");
     const Model m = load_model_file(fr->file);
     const StateSpace& sys = m.system;
     const int in = signal_index(m, "--from", fr->from, "input", sys.inputs(), "output", sys.outputs());
@@ -389,8 +398,12 @@ void register_model_commands(CLI::App& app) {
     if (structurally_zero(sys, in, out)) {
       g.assign(hz.size(), Eigen::MatrixXcd::Zero(1, 1));
     } else {
-      g = FrequencyResponseEvaluator(channel).evaluate(hz, FrequencyUnit::kHz);
+      progress.stage(fmt::format("reducing {} states", sys.num_states()));
+      const FrequencyResponseEvaluator evaluator(channel);
+      progress.stage(fmt::format("the response at {} frequencies", hz.size()));
+      g = evaluator.evaluate(hz, FrequencyUnit::kHz);
     }
+    progress.finish();
     const auto points = response_points(hz, g, 0, 0);
     if (fr->json) {
       emit(freqresp_json(m, fr->from, fr->to, points), fr->output);

@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#include <map>
 #include <utility>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/io/text_file.hpp"
 #include "aerotune/io/yaml_node.hpp"
+#include "io/quick_matrices.hpp"
 
 namespace aerotune {
 
@@ -80,9 +83,20 @@ ChannelList read_channels(const YamlNode& root, const std::string& key, const ch
   return out;
 }
 
+// Matrices read before the located reader (io/quick_matrices.hpp), by key.
+using QuickMatrixMap = std::map<std::string, Eigen::MatrixXd>;
+
+// Thrown when a quickly read matrix does not fit: the file is then read
+// again by the located reader alone, which reports where.
+struct ReadAgain {};
+
 // A matrix of rows; may be omitted when it has no entries, and D (zeros) always.
 Eigen::MatrixXd read_matrix(const YamlNode& root, const std::string& key, int rows, int cols,
-                            const char* rows_meaning) {
+                            const char* rows_meaning, const QuickMatrixMap& quick) {
+  if (const auto it = quick.find(key); it != quick.end()) {
+    if (it->second.rows() != rows || it->second.cols() != cols) throw ReadAgain{};
+    return it->second;
+  }
   const bool empty = rows == 0 || cols == 0;
   const auto value = root.optional(key);
   if (!value) {
@@ -112,7 +126,7 @@ ModelMetadata read_metadata(const YamlNode& root) {
   return metadata;
 }
 
-Model read_model(const YamlNode& root) {
+Model read_model(const YamlNode& root, const QuickMatrixMap& quick = {}) {
   if (!root.is_map()) {
     root.fail(fmt::format("expected a model (a map with format: {}), got {}", kModelFormat,
                           root.is_null() ? std::string("an empty document") : root.describe()));
@@ -145,10 +159,10 @@ Model read_model(const YamlNode& root) {
   const int m = static_cast<int>(inputs.channels.size());
   const int p = static_cast<int>(outputs.channels.size());
 
-  Eigen::MatrixXd a = read_matrix(root, "A", n, n, "one per state");
-  Eigen::MatrixXd b = read_matrix(root, "B", n, m, "one per state");
-  Eigen::MatrixXd c = read_matrix(root, "C", p, n, "one per output");
-  Eigen::MatrixXd d = read_matrix(root, "D", p, m, "one per output");
+  Eigen::MatrixXd a = read_matrix(root, "A", n, n, "one per state", quick);
+  Eigen::MatrixXd b = read_matrix(root, "B", n, m, "one per state", quick);
+  Eigen::MatrixXd c = read_matrix(root, "C", p, n, "one per output", quick);
+  Eigen::MatrixXd d = read_matrix(root, "D", p, m, "one per output", quick);
 
   try {
     model.system = StateSpace(std::move(a), std::move(b), std::move(c), std::move(d), ts,
@@ -166,12 +180,24 @@ Model read_model(const YamlNode& root) {
 }  // namespace
 
 Model load_model_file(const std::string& path) {
-  Model model = read_model(YamlNode::load_file(path, "model file"));
+  Model model = parse_model(read_text_file(path, "model file"), path);
   model.path = path;
   return model;
 }
 
+// Matrices of fewer rows are left to the located reader alone.
+constexpr std::size_t kQuickRows = 64;
+
 Model parse_model(const std::string& text, const std::string& source) {
+  const io::QuickMatrices quick = io::read_quick_matrices(text, {"A", "B", "C", "D"}, kQuickRows);
+  if (!quick.matrices.empty()) {
+    try {
+      return read_model(YamlNode::load_string(quick.text, source), quick.matrices);
+    } catch (const InputError&) {
+      // The located reader on the whole text gives the message at its line.
+    } catch (const ReadAgain&) {
+    }
+  }
   return read_model(YamlNode::load_string(text, source));
 }
 

@@ -15,6 +15,7 @@
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/core/text.hpp"
 #include "aerotune/io/text_file.hpp"
+#include "io/quick_matrices.hpp"
 #include "yaml-cpp/eventhandler.h"
 #include "yaml-cpp/parser.h"
 
@@ -57,6 +58,17 @@ std::vector<YAML::Mark> first_document_starts(const std::string& text) {
 }
 int mark_column(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.column + 1; }
 
+// Whether the text can hold a second document: that needs a document
+// marker ("---" or "...") at the start of a line after the first. The
+// counting pass above is a whole extra parse, which a large model file
+// (a 2000-state A) would pay for nothing.
+bool may_hold_several_documents(const std::string& text) {
+  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 1)) {
+    if (text.compare(at + 1, 3, "---") == 0 || text.compare(at + 1, 3, "...") == 0) return true;
+  }
+  return false;
+}
+
 bool ends_with(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
          text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -65,28 +77,6 @@ bool ends_with(const std::string& text, const std::string& suffix) {
 // "malformed JSON" for .json files, so the message speaks the user's format.
 const char* format_name(const std::string& source) {
   return ends_with(source, ".json") || ends_with(source, ".JSON") ? "JSON" : "YAML";
-}
-
-// YAML 1.2 core / JSON decimal: [-+]? (\.[0-9]+ | [0-9]+(\.[0-9]*)?) ([eE][-+]?[0-9]+)?
-bool is_decimal(const std::string& s) {
-  std::size_t i = 0;
-  const std::size_t n = s.size();
-  if (i < n && (s[i] == '-' || s[i] == '+')) ++i;
-  std::size_t digits = 0;
-  while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  if (i < n && s[i] == '.') {
-    ++i;
-    while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  }
-  if (digits == 0) return false;
-  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < n && (s[i] == '-' || s[i] == '+')) ++i;
-    std::size_t exponent_digits = 0;
-    while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++exponent_digits;
-    if (exponent_digits == 0) return false;
-  }
-  return i == n;
 }
 
 bool is_integer(const std::string& s) {
@@ -185,7 +175,7 @@ YamlNode YamlNode::load_string(const std::string& text, const std::string& sourc
   YAML::Node document;
   std::vector<YAML::Mark> starts;
   try {
-    starts = first_document_starts(text);
+    if (may_hold_several_documents(text)) starts = first_document_starts(text);
     document = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     const int line = mark_line(e.mark);
@@ -515,19 +505,19 @@ Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_
       row_here.fail(fmt::format("row {} has {}, expected {}{}", i + 1, plural(row.size(), "column"),
                                 m.cols(), cols >= 0 ? "" : " (as row 1)"));
     }
-    for (std::size_t j = 0; j < row.size(); ++j) {
-      const YAML::Node entry = row[j];
-      const YamlNode entry_here = located_at(entry);
-      const std::string prefix = fmt::format("row {}, column {}: ", i + 1, j + 1);
-      if (!entry.IsScalar()) {
-        entry_here.fail(prefix + "expected a finite number, got " + child(entry, "").describe());
-      }
+    // The location and the message are made only for an entry that fails:
+    // a large model has millions of entries.
+    std::size_t j = 0;
+    for (auto it = row.begin(); it != row.end(); ++it, ++j) {
+      const YAML::Node& entry = *it;
+      const auto fail_here = [&](const std::string& what) {
+        located_at(entry).fail(fmt::format("row {}, column {}: ", i + 1, j + 1) + what);
+      };
+      if (!entry.IsScalar()) fail_here("expected a finite number, got " + child(entry, "").describe());
       double value = 0.0;
       const std::string error = parse_number(entry, "a finite number", value);
-      if (!error.empty()) entry_here.fail(prefix + error);
-      if (!std::isfinite(value)) {
-        entry_here.fail(prefix + fmt::format("expected a finite number, got '{}'", entry.Scalar()));
-      }
+      if (!error.empty()) fail_here(error);
+      if (!std::isfinite(value)) fail_here(fmt::format("expected a finite number, got '{}'", entry.Scalar()));
       m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = value;
     }
   }

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/state_blocks.hpp"
 
 namespace aerotune {
 
@@ -22,16 +23,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // genuine ones are orders of magnitude larger.
 constexpr double kRankTolerance = 1.4901161193847656e-08;
 
-Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a) {
-  if (a.rows() == 0) return Eigen::VectorXcd(0);
-  const Eigen::EigenSolver<Eigen::MatrixXd> solver(a, /*computeEigenvectors=*/false);
-  if (solver.info() != Eigen::Success) {
-    throw NumericalError(
-        fmt::format("eigenvalues of the {}x{} state matrix: the QR iteration did not converge",
-                    a.rows(), a.cols()));
-  }
-  return solver.eigenvalues();
-}
+// By the strongly connected blocks of A's pattern: a large plant whose
+// modes A does not couple costs the blocks' QR iterations, not A's.
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a) { return eigenvalues_by_blocks(a); }
 
 // Real part of the equivalent continuous pole s = log(z)/Ts (z = 0 -> -inf).
 double continuous_real_part(const Complex& lambda, double ts) {
@@ -77,15 +71,16 @@ bool is_singular(const Eigen::MatrixXd& m, double scale) {
 
 namespace {
 
-// An eigenvalue of sys's A with its natural frequency and damping.
-Pole pole_of(const Complex& value, const StateSpace& sys) {
+// An eigenvalue of an A of sample time ts (0: continuous) with its natural
+// frequency and damping.
+Pole pole_of(const Complex& value, double ts) {
   Pole pole;
   pole.value = value;
-  if (sys.is_discrete() && pole.value == 0.0) {
+  if (ts > 0.0 && pole.value == 0.0) {
     pole.wn_rad_s = kInf;  // log(0) = -inf: infinitely fast, perfectly damped
     pole.zeta = 1.0;
   } else {
-    const Complex s = sys.is_discrete() ? std::log(pole.value) / sys.sample_time() : pole.value;
+    const Complex s = ts > 0.0 ? std::log(pole.value) / ts : pole.value;
     pole.wn_rad_s = std::abs(s);
     pole.zeta = pole.wn_rad_s == 0.0 ? 0.0 : -s.real() / pole.wn_rad_s;
   }
@@ -95,10 +90,13 @@ Pole pole_of(const Complex& value, const StateSpace& sys) {
 }  // namespace
 
 std::vector<Pole> poles(const StateSpace& sys) {
-  const Eigen::VectorXcd lambda = eigenvalues(sys.a());
+  return poles_from_eigenvalues(eigenvalues(sys.a()), sys.sample_time());
+}
+
+std::vector<Pole> poles_from_eigenvalues(const Eigen::VectorXcd& lambda, double ts) {
   std::vector<Pole> result;
   result.reserve(lambda.size());
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) result.push_back(pole_of(lambda(i), sys));
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) result.push_back(pole_of(lambda(i), ts));
   // Real part last, so that the order is total and the same on every run.
   std::stable_sort(result.begin(), result.end(), [](const Pole& x, const Pole& y) {
     if (x.wn_rad_s != y.wn_rad_s) return x.wn_rad_s < y.wn_rad_s;
@@ -130,18 +128,23 @@ std::vector<Pole> unstable_poles_of_channel(const StateSpace& sys, int input,
     Pole p;
     p.value = lambda(i);
     if (!unstable(p)) continue;
-    bool seen = !conditioned;
-    for (int o : outputs) {
-      if (seen) break;
-      const Eigen::RowVectorXcd c = sys.c().row(o).cast<Complex>();
-      const double excited = std::abs((w_h.row(i) * b)(0));
-      const double shown = std::abs((c * v.col(i))(0));
-      const double scale = w_h.row(i).norm() * b.norm() * c.norm() * v.col(i).norm();
-      seen = scale > 0.0 && excited * shown > 1e-9 * scale;
-    }
-    if (seen) out.push_back(pole_of(p.value, sys));
+    const bool seen = !conditioned || channel_sees_pole(v.col(i), w_h.row(i).adjoint(), sys, input, outputs);
+    if (seen) out.push_back(pole_of(p.value, sys.sample_time()));
   }
   return out;
+}
+
+bool channel_sees_pole(const Eigen::VectorXcd& right, const Eigen::VectorXcd& left,
+                       const StateSpace& sys, int input, const std::vector<int>& outputs) {
+  const Eigen::VectorXcd b = sys.b().col(input).cast<Complex>();
+  const double excited = std::abs(left.dot(b));  // |w^H b|
+  for (int o : outputs) {
+    const Eigen::RowVectorXcd c = sys.c().row(o).cast<Complex>();
+    const double shown = std::abs((c * right)(0));
+    const double scale = left.norm() * b.norm() * c.norm() * right.norm();
+    if (scale > 0.0 && excited * shown > 1e-9 * scale) return true;
+  }
+  return false;
 }
 
 double spectral_abscissa(const StateSpace& sys) {
@@ -153,10 +156,22 @@ double spectral_abscissa(const StateSpace& sys) {
   return abscissa;
 }
 
+double spectral_abscissa(const std::vector<Pole>& poles, double ts) {
+  double abscissa = -kInf;
+  for (const Pole& p : poles) abscissa = std::max(abscissa, continuous_real_part(p.value, ts));
+  return abscissa;
+}
+
 double spectral_radius(const StateSpace& sys) {
   const Eigen::VectorXcd lambda = eigenvalues(sys.a());
   double radius = 0.0;
   for (Eigen::Index i = 0; i < lambda.size(); ++i) radius = std::max(radius, std::abs(lambda(i)));
+  return radius;
+}
+
+double spectral_radius(const std::vector<Pole>& poles) {
+  double radius = 0.0;
+  for (const Pole& p : poles) radius = std::max(radius, std::abs(p.value));
   return radius;
 }
 

@@ -9,6 +9,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/state_blocks.hpp"
 
 namespace aerotune {
 
@@ -25,6 +26,19 @@ const char* to_string(DiscretizationMethod method) {
 namespace {
 
 
+// exp([[A B];[0 0]] Ts) = [[Ad Bd];[0 I]]: exact for inputs held over each
+// sample. Of one decoupled block (its rows of B).
+void zero_order_hold_block(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double ts,
+                           Eigen::MatrixXd& ad, Eigen::MatrixXd& bd) {
+  const Eigen::Index n = a.rows(), m = b.cols();
+  Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(n + m, n + m);
+  augmented.topLeftCorner(n, n) = a * ts;
+  augmented.topRightCorner(n, m) = b * ts;
+  const Eigen::MatrixXd e = augmented.exp();
+  ad = e.topLeftCorner(n, n);
+  bd = e.topRightCorner(n, m);
+}
+
 StateSpace zero_order_hold(const StateSpace& sys, double ts) {
   const int n = sys.num_states();
   const int m = sys.num_inputs();
@@ -32,13 +46,24 @@ StateSpace zero_order_hold(const StateSpace& sys, double ts) {
     return StateSpace(sys.a(), sys.b(), sys.c(), sys.d(), ts, sys.states(), sys.inputs(),
                       sys.outputs());
   }
-  // exp([[A B];[0 0]] Ts) = [[Ad Bd];[0 I]]: exact for inputs held over each sample.
-  Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(n + m, n + m);
-  augmented.topLeftCorner(n, n) = sys.a() * ts;
-  augmented.topRightCorner(n, m) = sys.b() * ts;
-  const Eigen::MatrixXd e = augmented.exp();
-  return StateSpace(e.topLeftCorner(n, n), e.topRightCorner(n, m), sys.c(), sys.d(), ts,
-                    sys.states(), sys.inputs(), sys.outputs());
+  // A block diagonal in its decoupled blocks has exp(A Ts) block diagonal
+  // in them too: each block's exponential alone, O(sum of their cubes).
+  const StateBlocks blocks = decoupled_blocks(sys.a());
+  Eigen::MatrixXd ad, bd;
+  if (blocks.size() == 1) {
+    zero_order_hold_block(sys.a(), sys.b(), ts, ad, bd);
+  } else {
+    ad = Eigen::MatrixXd::Zero(n, n);
+    bd = Eigen::MatrixXd::Zero(n, m);
+    Eigen::MatrixXd block_ad, block_bd;
+    for (const std::vector<int>& states : blocks) {
+      zero_order_hold_block(sys.a()(states, states), sys.b()(states, Eigen::all), ts, block_ad,
+                            block_bd);
+      ad(states, states) = block_ad;
+      bd(states, Eigen::all) = block_bd;
+    }
+  }
+  return StateSpace(ad, bd, sys.c(), sys.d(), ts, sys.states(), sys.inputs(), sys.outputs());
 }
 
 // s = c (z-1)/(z+1). With k = 1/c and M = I - k A this is the realisation of

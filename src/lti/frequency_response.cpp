@@ -12,6 +12,8 @@
 #include <utility>
 
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/state_blocks.hpp"
+#include "lti/modal_residues.hpp"
 #include "kernels/complex_arithmetic.hpp"
 #include "kernels/instruction_sets.hpp"
 
@@ -36,82 +38,39 @@ FrequencyResponseEvaluator::FrequencyResponseEvaluator(const StateSpace& sys, Me
     : d_(sys.d()), ts_(sys.sample_time()) {
   const int n = sys.num_states();
   const int m = sys.num_inputs();
-  const int p = sys.num_outputs();
-  if (n > 0) {
-    // H = Q^T A Q, so C (sI - A)^-1 B = (C Q) (sI - H)^-1 (Q^T B).
-    const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg(sys.a());
-    h_ = hessenberg.matrixH();
-    const Eigen::MatrixXd q = hessenberg.matrixQ();
-    qt_b_ = q.transpose() * sys.b();
-    c_q_ = sys.c() * q;
-  } else {
-    h_.resize(0, 0);
-    qt_b_.resize(0, m);
-    c_q_.resize(p, 0);
-  }
-  work_m_.setZero(n, n);
-  work_x_.setZero(n, m);
-  if (method == Method::kAuto && n > 0) build_modal_form(sys);
-}
-
-void FrequencyResponseEvaluator::build_modal_form(const StateSpace& sys) {
-  const Eigen::Index n = sys.num_states();
-  const Eigen::EigenSolver<Eigen::MatrixXd> eigen(sys.a(), true);
-  if (eigen.info() != Eigen::Success) return;
-  // A V = V M with M real block diagonal: [u v; -v u] for a pair u +- j v.
-  Eigen::MatrixXd v = eigen.pseudoEigenvectors();
-  const Eigen::MatrixXd blocks = eigen.pseudoEigenvalueMatrix();
-  // Unit columns for the condition number; a pair's two columns (the real
-  // and imaginary parts of one eigenvector) by one factor, keeping its block.
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index width = (j + 1 < n && blocks(j, j + 1) != 0.0) ? 2 : 1;
-    const double norm = v.middleCols(j, width).norm();
-    if (!(norm > 0.0) || !std::isfinite(norm)) return;
-    v.middleCols(j, width) /= norm;
-    j += width - 1;
-  }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(v);
-  const Eigen::VectorXd sigma = svd.singularValues();
-  if (!(sigma(n - 1) > 0.0) || !(sigma(0) <= kMaxModalCondition * sigma(n - 1))) return;
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(v);
-  const Eigen::MatrixXd vinv_b = lu.solve(sys.b());  // rows: each mode's input direction
-  const Eigen::MatrixXd c_v = sys.c() * v;           // columns: its output direction
-  const Eigen::Index p = sys.num_outputs(), m = sys.num_inputs();
-  residues_.resize(p * m, n);
-  const auto residue = [&](Eigen::Index col, const Eigen::MatrixXd& r) {
-    residues_.col(col) = r.reshaped();
-    return r.cwiseAbs().maxCoeff();
-  };
-  std::vector<Mode> modes;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    Mode mode;
-    mode.re = blocks(i, i);
-    mode.first = static_cast<int>(i);
-    if (i + 1 < n && blocks(i, i + 1) != 0.0) {
-      // ((s - u) N1 + N2) / ((s - u)^2 + v^2), N1 = c1 b1' + c2 b2', N2 = v (c1 b2' - c2 b1').
-      mode.pair = true;
-      mode.im = blocks(i, i + 1);
-      const auto c1 = c_v.col(i), c2 = c_v.col(i + 1);
-      const auto b1 = vinv_b.row(i), b2 = vinv_b.row(i + 1);
-      mode.size1 = residue(i, c1 * b1 + c2 * b2);
-      mode.size2 = residue(i + 1, mode.im * (c1 * b2 - c2 * b1));
-      ++i;
+  Eigen::Index largest = 0;
+  for (const std::vector<int>& states : decoupled_blocks(sys.a())) {
+    const Eigen::Index k = static_cast<Eigen::Index>(states.size());
+    largest = std::max(largest, k);
+    // The whole A is kept as it is (not copied through an index list).
+    const bool whole = k == n;
+    const Eigen::MatrixXd a = whole ? sys.a() : Eigen::MatrixXd(sys.a()(states, states));
+    const Eigen::MatrixXd b = whole ? sys.b() : Eigen::MatrixXd(sys.b()(states, Eigen::all));
+    const Eigen::MatrixXd c = whole ? sys.c() : Eigen::MatrixXd(sys.c()(Eigen::all, states));
+    Block block;
+    if (k <= 2) {
+      block.h = a;  // already upper Hessenberg: Q = I
+      block.qt_b = b;
+      block.c_q = c;
     } else {
-      mode.size1 = residue(i, c_v.col(i) * vinv_b.row(i));
+      // H = Q^T A Q, so C (sI - A)^-1 B = (C Q) (sI - H)^-1 (Q^T B).
+      const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hessenberg(a);
+      block.h = hessenberg.matrixH();
+      const Eigen::MatrixXd q = hessenberg.matrixQ();
+      block.qt_b = q.transpose() * b;
+      block.c_q = c * q;
     }
-    if (!std::isfinite(mode.re) || !std::isfinite(mode.im) || !std::isfinite(mode.size1) ||
-        !std::isfinite(mode.size2)) {
-      residues_.resize(0, 0);
-      return;
-    }
-    modes.push_back(mode);
+    block.modal = method == Method::kAuto &&
+                  lti_detail::append_modal_residues(a, b, c, kMaxModalCondition, modes_, residues_);
+    modal_blocks_ += block.modal ? 1 : 0;
+    blocks_.push_back(std::move(block));
   }
-  modes_ = std::move(modes);
-  modal_ = true;
+  work_m_.setZero(largest, largest);
+  work_x_.setZero(largest, m);
 }
 
 AEROTUNE_VECTOR_CLONES
-bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out) const {
+bool FrequencyResponseEvaluator::modal_sum(Complex s, Eigen::MatrixXcd& out, double& terms) const {
   const Eigen::Index pm = d_.size();
   // std::complex is an array of two doubles: out as re, im pairs, column-major like d_.
   double* o = reinterpret_cast<double*>(out.data());
@@ -122,10 +81,10 @@ bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out
   }
   const auto unbounded = [&out] {
     out.setConstant(Complex(std::numeric_limits<double>::infinity(), 0.0));
-    return true;
+    return false;
   };
-  double terms = 0.0;  // sum of the terms' sizes, for the cancellation guard
-  for (const Mode& mode : modes_) {
+  terms = 0.0;  // sum of the terms' sizes, for the cancellation guard
+  for (const lti_detail::ModalTerm& mode : modes_) {
     const double* n1 = residues_.data() + static_cast<Eigen::Index>(mode.first) * pm;
     const double wr = s.real() - mode.re, wi = s.imag();
     if (!mode.pair) {
@@ -152,26 +111,40 @@ bool FrequencyResponseEvaluator::at_point_modal(Complex s, Eigen::MatrixXcd& out
       o[2 * e + 1] += n1[e] * alpha.imag() + n2[e] * beta.imag();
     }
   }
-  double largest = 0.0;
-  for (Eigen::Index e = 0; e < pm; ++e) {
-    largest = std::max(largest, std::abs(o[2 * e]) + std::abs(o[2 * e + 1]));
-  }
-  // NaN fails the test: the Hessenberg path then decides.
-  return terms <= kMaxModalCancellation * largest;
+  return true;
 }
 
 void FrequencyResponseEvaluator::at_point(Complex s, Eigen::MatrixXcd& out) const {
-  const Eigen::Index m = qt_b_.cols();
-  const Eigen::Index p = c_q_.rows();
+  const Eigen::Index m = d_.cols();
+  const Eigen::Index p = d_.rows();
   if (out.rows() != p || out.cols() != m) out.resize(p, m);
-  if (modal_ && at_point_modal(s, out)) return;
-  at_point_hessenberg(s, out);
+  const auto all_hessenberg = [&] {
+    out = d_.cast<Complex>();
+    for (const Block& block : blocks_) {
+      if (!add_hessenberg(block, s, out)) return;
+    }
+  };
+  if (modal_blocks_ == 0) return all_hessenberg();
+  double terms = 0.0;
+  if (!modal_sum(s, out, terms)) return;  // s is a pole: out is +inf
+  for (const Block& block : blocks_) {
+    if (!block.modal && !add_hessenberg(block, s, out)) return;
+  }
+  double largest = 0.0;
+  const double* o = reinterpret_cast<const double*>(out.data());
+  for (Eigen::Index e = 0; e < out.size(); ++e) {
+    largest = std::max(largest, std::abs(o[2 * e]) + std::abs(o[2 * e + 1]));
+  }
+  // Where the modal terms cancel (NaN fails too), the Hessenberg path decides.
+  if (!(terms <= kMaxModalCancellation * largest)) all_hessenberg();
 }
 
-void FrequencyResponseEvaluator::at_point_hessenberg(Complex s, Eigen::MatrixXcd& out) const {
-  const Eigen::Index n = h_.rows();
-  const Eigen::Index m = qt_b_.cols();
-  const Eigen::Index p = c_q_.rows();
+bool FrequencyResponseEvaluator::add_hessenberg(const Block& block, Complex s,
+                                                Eigen::MatrixXcd& out) const {
+  const Eigen::MatrixXd& h = block.h;
+  const Eigen::Index n = h.rows();
+  const Eigen::Index m = block.qt_b.cols();
+  const Eigen::Index p = block.c_q.rows();
   // Plain loops over raw storage: at plant sizes (n ~ 10-30) Eigen's
   // expression setup for each short row costs more than its arithmetic.
   // work_m_ holds (sI - H) TRANSPOSED: row i of sI - H is column i here
@@ -182,11 +155,11 @@ void FrequencyResponseEvaluator::at_point_hessenberg(Complex s, Eigen::MatrixXcd
   Complex* x = work_x_.data();
   for (Eigen::Index i = 0; i < n; ++i) {
     Complex* row = t + i * n;
-    for (Eigen::Index j = std::max<Eigen::Index>(i - 1, 0); j < n; ++j) row[j] = -h_(i, j);
+    for (Eigen::Index j = std::max<Eigen::Index>(i - 1, 0); j < n; ++j) row[j] = -h(i, j);
     row[i] += s;
   }
   for (Eigen::Index c = 0; c < m; ++c) {
-    for (Eigen::Index k = 0; k < n; ++k) x[c * n + k] = qt_b_(k, c);
+    for (Eigen::Index k = 0; k < n; ++k) x[c * n + k] = block.qt_b(k, c);
   }
 
   // Gaussian elimination with partial pivoting: in a Hessenberg matrix only
@@ -213,7 +186,7 @@ void FrequencyResponseEvaluator::at_point_hessenberg(Complex s, Eigen::MatrixXcd
     if (rk[k] == 0.0) {
       // s is exactly an eigenvalue of A: the response is unbounded there.
       out.setConstant(Complex(std::numeric_limits<double>::infinity(), 0.0));
-      return;
+      return false;
     }
     const Complex inverse = complex_reciprocal(rk[k]);
     for (Eigen::Index c = 0; c < m; ++c) {
@@ -224,19 +197,20 @@ void FrequencyResponseEvaluator::at_point_hessenberg(Complex s, Eigen::MatrixXcd
     }
   }
 
-  // G = D + (C Q) x, C Q real.
+  // G += (C Q) x, C Q real.
   for (Eigen::Index c = 0; c < m; ++c) {
     const Complex* xc = x + c * n;
     for (Eigen::Index i = 0; i < p; ++i) {
-      double re = d_(i, c), im = 0.0;
+      double re = out(i, c).real(), im = out(i, c).imag();
       for (Eigen::Index k = 0; k < n; ++k) {
-        const double cik = c_q_(i, k);
+        const double cik = block.c_q(i, k);
         re += cik * xc[k].real();
         im += cik * xc[k].imag();
       }
       out(i, c) = Complex(re, im);
     }
   }
+  return true;
 }
 
 void FrequencyResponseEvaluator::at_rad_s(double w, Eigen::MatrixXcd& out) const {

@@ -14,6 +14,8 @@
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/io/model_file.hpp"
 #include "cli/run_cli.hpp"
+#include "support/reference_problem.hpp"
+#include "support/structural_modes.hpp"
 
 namespace aerotune {
 namespace {
@@ -320,6 +322,42 @@ TEST(ModelFreqresp, OutputFileIsWrittenAtomically) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_EQ(testing::read_text_file(target), written);
   fs::remove_all(dir);
+}
+
+// A 300-state model (the R-50 with 143 structural modes on p and q): the
+// poles, once, by the model's blocks, and the response by its reduced
+// form, against the dense computations; a pipe gets no progress line.
+TEST(ModelLarge, InfoAndFreqrespOfA300StateModelMatchTheDensePaths) {
+  const StateSpace sys = testing::with_structural_modes(
+      nominal().system, testing::structural_modes_for_states(300, 14));
+  const std::string path = testing::write_temp_file(
+      testing::model_file_text(sys, "r50-300", "a test"), ".yaml");
+  const auto info = run_cli({"model", "info", path, "--json"});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(info.err, "");
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["dims"]["states"], 300);
+  const Eigen::VectorXcd dense = Eigen::EigenSolver<Eigen::MatrixXd>(sys.a(), false).eigenvalues();
+  ASSERT_EQ(j["poles"].size(), 300u);
+  for (Eigen::Index i = 0; i < dense.size(); ++i) {
+    EXPECT_TRUE(has_pole_near(j["poles"], dense(i).real(), dense(i).imag(),
+                              1e-9 * std::max(1.0, std::abs(dense(i)))))
+        << dense(i);
+  }
+  EXPECT_EQ(j["unstable_poles"], 2);  // the rigid body's, as without the modes
+  EXPECT_EQ(j["boundary_poles"], 1);
+
+  const auto fr = run_cli({"model", "freqresp", path, "--from", "dlat", "--to", "p", "--hz", "0.5:60:300"});
+  ASSERT_EQ(fr.exit_code, 0) << fr.err;
+  EXPECT_EQ(fr.err, "");
+  const auto rows = parse_freqresp_csv(fr.out);
+  ASSERT_EQ(rows.size(), 300u);
+  const int in = sys.input_index("dlat"), out = sys.output_index("p");
+  for (const CsvRow& row : rows) {
+    const std::complex<double> g = frequency_response_dense(sys, 2.0 * M_PI * row.hz)(out, in);
+    EXPECT_LT(std::abs(std::complex<double>(row.re, row.im) - g), 1e-10 * std::abs(g)) << row.hz;
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(ModelErrors, MissingFile) {

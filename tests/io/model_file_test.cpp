@@ -2,6 +2,7 @@
 // path against the YAML path.
 #include "aerotune/io/model_file.hpp"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -222,6 +223,91 @@ TEST(ModelFile, MalformedAndEmptyDocuments) {
 TEST(ModelFile, FileErrorsNameThePath) {
   EXPECT_EQ(error_of([] { load_model_file("models/does-not-exist.yaml"); }),
             "models/does-not-exist.yaml: cannot read the model file: No such file or directory");
+}
+
+// A large model's matrices in the plain layout are read without the node
+// tree (io/quick_matrices.hpp): the same numbers as the located reader
+// gives from another layout, and the same located messages for bad ones.
+std::string large_model_text(int n, bool plain, const std::string& bad_entry = "") {
+  std::string text = "format: aerotune-model/1\nname: big\nsample_time: 0\nstates: [";
+  for (int i = 0; i < n; ++i) text += (i ? ", x" : "x") + std::to_string(i);
+  text += "]\ninputs: [u]\noutputs: [y]\nA:  # the dynamics\n";
+  std::string flow = "A: [";
+  for (int i = 0; i < n; ++i) {
+    std::string row;
+    for (int j = 0; j < n; ++j) {
+      const double v = i == j ? -1.0 - 0.125 * i : (j == i + 1 ? 0.1 / (1 + j) : 0.0);
+      std::string entry = fmt::format("{}", v);
+      if (i == n - 30 && j == 3 && !bad_entry.empty()) entry = bad_entry;
+      row += (j ? ", " : "") + entry;
+    }
+    text += "  - [" + row + "]" + (i % 7 == 0 ? "  # a comment" : "") + "\n";
+    flow += (i ? ", [" : "[") + row + "]";
+  }
+  if (!plain) {
+    text = text.substr(0, text.find("A:  # the dynamics")) + flow + "]\n";
+  }
+  std::string b = "B:\n", c = "C:\n  - [";
+  for (int i = 0; i < n; ++i) {
+    b += fmt::format("  - [{}]\n", 1.0 / (i + 1));
+    c += (i ? ", " : "") + fmt::format("{}", i % 3 == 0 ? 1.5 : 0.0);
+  }
+  return text + b + c + "]\n";
+}
+
+TEST(ModelFile, ALargeMatrixReadsTheSameInEitherLayout) {
+  const Model quick = parse_model(large_model_text(100, true), "big.yaml");
+  const Model located = parse_model(large_model_text(100, false), "big.yaml");
+  ASSERT_EQ(quick.system.num_states(), 100);
+  EXPECT_EQ(quick.system.a(), located.system.a());
+  EXPECT_EQ(quick.system.b(), located.system.b());
+  EXPECT_EQ(quick.system.c(), located.system.c());
+  EXPECT_EQ(quick.system.a()(5, 6), 0.1 / 7);
+  EXPECT_EQ(quick.system.b()(99, 0), 1.0 / 100);
+}
+
+TEST(ModelFile, ABadEntryOfALargeMatrixIsReportedAtItsLine) {
+  // The row with the bad entry is the (n - 30)th row of A, on line 8 + n - 30.
+  const int n = 100;
+  const int line = 8 + n - 30;
+  EXPECT_THROW(
+      {
+        try {
+          parse_model(large_model_text(n, true, ".nan"), "big.yaml");
+        } catch (const InputError& e) {
+          EXPECT_EQ(std::string(e.what()),
+                    fmt::format("big.yaml:{}: A: row {}, column 4: expected a finite number, got '.nan'",
+                                line, n - 29));
+          throw;
+        }
+      },
+      InputError);
+  EXPECT_THROW(
+      {
+        try {
+          parse_model(large_model_text(n, true, "abc"), "big.yaml");
+        } catch (const InputError& e) {
+          EXPECT_THAT(e.what(), HasSubstr(fmt::format("big.yaml:{}: A: row {}, column 4", line, n - 29)));
+          throw;
+        }
+      },
+      InputError);
+}
+
+TEST(ModelFile, ALargeMatrixOfTheWrongSizeIsReportedByTheLocatedReader) {
+  std::string text = large_model_text(100, true);
+  // One state fewer named than A has rows.
+  text.replace(text.find(", x99]"), 6, "]");
+  EXPECT_THROW(
+      {
+        try {
+          parse_model(text, "big.yaml");
+        } catch (const InputError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("A: has 100 rows, expected 99 (one per state)"));
+          throw;
+        }
+      },
+      InputError);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <cmath>
 
 #include "aerotune/core/error.hpp"
@@ -131,6 +133,37 @@ TEST(Discretize, ZeroOrderHoldMatchesSampledStepResponse) {
   const Eigen::MatrixXcd e =
       v * es.eigenvalues().array().exp().matrix().asDiagonal() * v.inverse();
   EXPECT_LT(relative_error(power.cast<Complex>(), e), 1e-11);
+}
+
+TEST(Discretize, ZeroOrderHoldBlockByBlockMatchesTheWholeExponential) {
+  // Two decoupled blocks, interleaved in the state order: the ZOH of each
+  // block alone is the exponential of the whole augmented matrix.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(5, 5), b(5, 2), c = Eigen::MatrixXd::Ones(1, 5);
+  a(0, 0) = -1.0;
+  a(0, 2) = 3.0;
+  a(2, 0) = -40.0;
+  a(2, 2) = -0.5;
+  a(4, 2) = 2.0;  // block {0, 2, 4}
+  a(1, 3) = 1.0;
+  a(3, 1) = -900.0;
+  a(3, 3) = -1.2;  // block {1, 3}, a lightly damped mode
+  b << 1.0, 0.0, 0.5, 2.0, -1.0, 0.0, 0.0, 3.0, 0.3, 0.0;
+  const StateSpace sys(a, b, c, Eigen::MatrixXd::Zero(1, 2));
+  const double ts = 0.01;
+  Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(7, 7);
+  augmented.topLeftCorner(5, 5) = a * ts;
+  augmented.topRightCorner(5, 2) = b * ts;
+  const Eigen::MatrixXd e = augmented.exp();
+  const StateSpace d = discretize(sys, ts);
+  EXPECT_LT((d.a() - e.topLeftCorner(5, 5)).norm(), 1e-14 * e.norm());
+  EXPECT_LT((d.b() - e.topRightCorner(5, 2)).norm(), 1e-14 * e.norm());
+  // The blocks stay decoupled: no entry between them.
+  for (int i : {1, 3}) {
+    for (int j : {0, 2, 4}) {
+      EXPECT_EQ(d.a()(i, j), 0.0);
+      EXPECT_EQ(d.a()(j, i), 0.0);
+    }
+  }
 }
 
 TEST(InputDelay, MultipliesResponseByZToTheMinusD) {

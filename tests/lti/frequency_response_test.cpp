@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/discretize.hpp"
@@ -296,6 +298,71 @@ TEST(FrequencyResponse, ModalFormMatchesTheHessenbergSolveOnTheR50Plant) {
   }
   EXPECT_LT(worst, 1e-11);
   EXPECT_GT(worst, 0.0);  // two different computations
+}
+
+// A plant of decoupled blocks (three random dense ones, a defective 2 x 2
+// Jordan block, twenty lightly damped modes) in a scrambled state order:
+// each block is reduced on its own, the Jordan block to Hessenberg form,
+// and the sum agrees with the dense LU.
+StateSpace decoupled_plant(unsigned seed) {
+  std::vector<StateSpace> parts = {random_stable_system(6, 3, 2, seed, 0.1, 20.0),
+                                   random_stable_system(9, 3, 2, seed + 1, 0.5, 80.0),
+                                   random_stable_system(4, 3, 2, seed + 2, 1.0, 5.0)};
+  std::mt19937 rng(seed);
+  Eigen::MatrixXd jordan(2, 2);
+  jordan << -2.0, 1.0, 0.0, -2.0;
+  parts.emplace_back(jordan, testing::random_matrix(2, 3, rng), testing::random_matrix(2, 2, rng),
+                     Eigen::MatrixXd::Zero(2, 3));
+  for (int i = 0; i < 20; ++i) {
+    const double w = 2.0 * kPi * (10.0 + 2.0 * i);
+    Eigen::MatrixXd mode(2, 2);
+    mode << 0.0, 1.0, -w * w, -0.04 * w;
+    parts.emplace_back(mode, testing::random_matrix(2, 3, rng), testing::random_matrix(2, 2, rng),
+                       Eigen::MatrixXd::Zero(2, 3));
+  }
+  int n = 0;
+  for (const StateSpace& p : parts) n += p.num_states();
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n), b(n, 3), c(2, n);
+  int at = 0;
+  for (const StateSpace& p : parts) {
+    const int k = p.num_states();
+    a.block(at, at, k, k) = p.a();
+    b.middleRows(at, k) = p.b();
+    c.middleCols(at, k) = p.c();
+    at += k;
+  }
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = (11 * i) % n;  // n = 61 is prime
+  return StateSpace(a(order, order), b(order, Eigen::all), c(Eigen::all, order),
+                    testing::random_matrix(2, 3, rng));
+}
+
+TEST(FrequencyResponse, DecoupledBlocksAreReducedOneByOne) {
+  const StateSpace sys = decoupled_plant(60);
+  ASSERT_EQ(sys.num_states(), 61);
+  const FrequencyResponseEvaluator evaluator(sys);
+  EXPECT_EQ(evaluator.num_blocks(), 24);
+  EXPECT_EQ(evaluator.num_modal_blocks(), 23);  // all but the Jordan block
+  EXPECT_FALSE(evaluator.uses_modal_form());
+  const FrequencyResponseEvaluator hessenberg(sys, Method::kHessenberg);
+  EXPECT_EQ(hessenberg.num_modal_blocks(), 0);
+  double worst = 0.0, worst_hessenberg = 0.0;
+  for (double w : logspace(1e-2, 1e3, 500)) {
+    const Eigen::MatrixXcd dense = frequency_response_dense(sys, w);
+    worst = std::max(worst, relative_error(evaluator.at_rad_s(w), dense));
+    worst_hessenberg = std::max(worst_hessenberg, relative_error(hessenberg.at_rad_s(w), dense));
+  }
+  EXPECT_LT(worst, 1e-11);
+  EXPECT_LT(worst_hessenberg, 1e-11);
+  // Discretised (block by block, the blocks stay decoupled): the same.
+  const StateSpace discrete = discretize(sys, 0.005);
+  const FrequencyResponseEvaluator z_evaluator(discrete);
+  EXPECT_EQ(z_evaluator.num_blocks(), 24);
+  worst = 0.0;
+  for (double w : logspace(1e-2, 0.999 * kPi / 0.005, 500)) {
+    worst = std::max(worst, relative_error(z_evaluator.at_rad_s(w), frequency_response_dense(discrete, w)));
+  }
+  EXPECT_LT(worst, 1e-10);
 }
 
 TEST(Logspace, EndPointsAndConstantRatio) {

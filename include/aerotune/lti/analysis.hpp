@@ -21,13 +21,23 @@ struct Pole {
 };
 
 // Poles sorted by natural frequency, then by imaginary part (negative first).
+// The eigenvalues are computed on the strongly connected blocks of A's
+// pattern (state_blocks.hpp), each block's alone.
 std::vector<Pole> poles(const StateSpace& sys);
+
+// The same from eigenvalues computed elsewhere (loop_poles.hpp), of an A of
+// sample time ts (0: continuous).
+std::vector<Pole> poles_from_eigenvalues(const Eigen::VectorXcd& eigenvalues, double ts);
 
 // Largest real part of the (equivalent continuous) poles, 1/s. Stability
 // with decay margin: spectral_abscissa(sys) < -min_decay.
 double spectral_abscissa(const StateSpace& sys);
 // Largest |eigenvalue| of A (discrete systems: < 1 means stable).
 double spectral_radius(const StateSpace& sys);
+// The same two of poles already computed (poles(sys), sys's sample time
+// ts; 0 continuous), so that one eigenvalue computation serves all three.
+double spectral_abscissa(const std::vector<Pole>& poles, double ts);
+double spectral_radius(const std::vector<Pole>& poles);
 
 // Asymptotically stable with every pole's decay rate (-Re s, s the
 // equivalent continuous pole) at least `min_decay` (1/s): max Re s < 0 and
@@ -42,6 +52,13 @@ bool is_stable(const StateSpace& sys, double min_decay = 0.0);
 // stable channel: the channel's response stays bounded.
 std::vector<Pole> unstable_poles_of_channel(const StateSpace& sys, int input,
                                             const std::vector<int>& outputs);
+
+// Whether input `input` excites, and one of `outputs` shows, the pole with
+// right and left eigenvectors `right`, `left` (A v = z v, w^H A = z w^H;
+// any scaling): |w^H b| |c v| above 1e-9 |w| |b| |c| |v|, the rule of
+// unstable_poles_of_channel.
+bool channel_sees_pole(const Eigen::VectorXcd& right, const Eigen::VectorXcd& left,
+                       const StateSpace& sys, int input, const std::vector<int>& outputs);
 
 // Steady-state gain G(0) (continuous) or G(1) (discrete). Entries that are
 // unbounded (a pole at s = 0 or z = 1 that reaches that channel) are +inf.

@@ -2,7 +2,10 @@
 //
 // Continuous: G(jw) = C (jw I - A)^-1 B + D.
 // Discrete:   G(e^{jw Ts}) = C (e^{jw Ts} I - A)^-1 B + D.
-// The evaluator reduces A once, so that each frequency is cheap:
+// The evaluator reduces A once, so that each frequency is cheap. A is first
+// split into its decoupled blocks (state_blocks.hpp: no entry of A couples
+// two of them), G = D + sum over blocks of C_k (sI - A_k)^-1 B_k, and each
+// block is reduced on its own:
 // - to real modal form A = V M V^-1 (M block diagonal with 1 x 1 and 2 x 2
 //   blocks, one per real eigenvalue and per complex pair), when V is well
 //   conditioned: G = D + sum over blocks of their residues over (s - pole),
@@ -22,6 +25,16 @@
 #include "aerotune/lti/state_space.hpp"
 
 namespace aerotune {
+
+namespace lti_detail {
+// One term of a modal form (see src/lti/modal_residues.hpp).
+struct ModalTerm {
+  double re = 0.0, im = 0.0;  // the pole re + j im; a pair's other pole is re - j im
+  bool pair = false;
+  int first = 0;                    // its residues' column; a pair's N2 in first + 1
+  double size1 = 0.0, size2 = 0.0;  // largest |entry| of each residue
+};
+}  // namespace lti_detail
 
 enum class FrequencyUnit { kHz, kRadPerSec };
 
@@ -50,11 +63,14 @@ class FrequencyResponseEvaluator {
   std::vector<Eigen::MatrixXcd> evaluate(const std::vector<double>& frequencies,
                                          FrequencyUnit unit = FrequencyUnit::kRadPerSec) const;
 
-  int num_inputs() const { return static_cast<int>(qt_b_.cols()); }
-  int num_outputs() const { return static_cast<int>(c_q_.rows()); }
+  int num_inputs() const { return static_cast<int>(d_.cols()); }
+  int num_outputs() const { return static_cast<int>(d_.rows()); }
   double sample_time() const { return ts_; }
-  // Whether the modal form is in use (kAuto and V well conditioned).
-  bool uses_modal_form() const { return modal_; }
+  // Whether every block is in modal form (kAuto and each V well conditioned).
+  bool uses_modal_form() const { return !blocks_.empty() && modal_blocks_ == blocks_.size(); }
+  // The decoupled blocks A splits into, and how many are in modal form.
+  int num_blocks() const { return static_cast<int>(blocks_.size()); }
+  int num_modal_blocks() const { return static_cast<int>(modal_blocks_); }
 
   // Largest condition number cond_2(V) of the (column-normalised) modal
   // basis that the modal form accepts: its residues carry errors up to
@@ -65,32 +81,34 @@ class FrequencyResponseEvaluator {
   static constexpr double kMaxModalCancellation = 1e3;
 
  private:
-  struct Mode {
-    double re = 0.0, im = 0.0;  // the pole re + j im; a pair's other pole is re - j im
-    bool pair = false;
-    int first = 0;                    // its residues' column in residues_
-    double size1 = 0.0, size2 = 0.0;  // largest |entry| of each residue
+  // One decoupled block: its Hessenberg form H = Q^T A_k Q with Q^T B_k and
+  // C_k Q (kept for the modal blocks too, for points where their sum
+  // cancels), and whether its modes are in modes_.
+  struct Block {
+    Eigen::MatrixXd h, qt_b, c_q;
+    bool modal = false;
   };
-  void build_modal_form(const StateSpace& sys);
-  void at_point_hessenberg(std::complex<double> s, Eigen::MatrixXcd& out) const;
-  // false when the point's modal terms cancel too much (out is then scratch).
-  bool at_point_modal(std::complex<double> s, Eigen::MatrixXcd& out) const;
+  // out += the block's C_k (sI - H)^-1 Q^T B_k; false when s is an
+  // eigenvalue of the block (out is then +inf).
+  bool add_hessenberg(const Block& block, std::complex<double> s, Eigen::MatrixXcd& out) const;
+  // out = D + the modal blocks' modes at s; the sum of the terms' sizes in
+  // `terms`. false when s is a pole (out is then +inf).
+  bool modal_sum(std::complex<double> s, Eigen::MatrixXcd& out, double& terms) const;
 
   // Modal form: per mode, its residue (p x m, column-major) in column
   // `first` of residues_ and, for a pair, a second one in column first + 1:
   // a real pole l adds N / (s - l); a pair u +- j v adds
   // ((s - u) N1 + N2) / ((s - u)^2 + v^2).
-  std::vector<Mode> modes_;
+  std::vector<lti_detail::ModalTerm> modes_;
   Eigen::MatrixXd residues_;
-  bool modal_ = false;
-  Eigen::MatrixXd h_;       // upper Hessenberg form of A
-  Eigen::MatrixXd qt_b_;    // Q^T B
-  Eigen::MatrixXd c_q_;     // C Q
+  std::vector<Block> blocks_;
+  std::size_t modal_blocks_ = 0;
   Eigen::MatrixXd d_;
   double ts_ = 0.0;
-  // Per-call scratch, sized once in the constructor (not thread-safe: one
-  // evaluator per thread). work_m_ holds (sI - H) transposed and its LU
-  // factors; work_x_ the right-hand sides Q^T B, then the solution.
+  // Per-call scratch, sized once in the constructor for the largest block
+  // (not thread-safe: one evaluator per thread). work_m_ holds (sI - H)
+  // transposed and its LU factors; work_x_ the right-hand sides Q^T B, then
+  // the solution.
   mutable Eigen::MatrixXcd work_m_;
   mutable Eigen::MatrixXcd work_x_;
 };
