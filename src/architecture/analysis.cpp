@@ -9,9 +9,52 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/loop_poles.hpp"
 #include "aerotune/lti/simulate.hpp"
 
+#include <memory>
+
 namespace aerotune {
+
+namespace {
+
+// unstable_poles_of_channel(cl, 0, {0, 1}) with the eigenvectors from the
+// loop's small determinant; a pole whose whole eigenvectors it cannot give
+// (outside the loop, or not found) counts as seen.
+std::vector<Pole> unstable_poles_seen(const LoopPoles& loop, const std::vector<Pole>& poles,
+                                      const StateSpace& cl) {
+  std::vector<Pole> seen;
+  Eigen::VectorXcd right, left;
+  for (const Pole& p : poles) {
+    if (std::abs(p.value) < 1.0) continue;
+    if (loop.eigenvectors(p.value, right, left) != LoopPoles::Eigenvectors::kLoop ||
+        channel_sees_pole(right, left, cl, 0, {0, 1})) {
+      seen.push_back(p);
+    }
+  }
+  return seen;
+}
+
+// simulate(cl, a constant step) with A applied in the loop's reduced form.
+SimulationResult simulate_step(const LoopPoles& loop, const StateSpace& cl, int steps, double size) {
+  SimulationResult r;
+  r.t = Eigen::VectorXd::LinSpaced(steps, 0.0, static_cast<double>(steps - 1)) * cl.sample_time();
+  r.y.resize(steps, cl.num_outputs());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(cl.num_states()), next;
+  const Eigen::VectorXd bu = cl.b().col(0) * size;
+  for (int k = 0; k < steps; ++k) {
+    r.y.row(k).noalias() = (cl.c() * x + cl.d().col(0) * size).transpose();
+    loop.apply(x, next);
+    next += bu;
+    x.swap(next);
+  }
+  return r;
+}
+
+// A reduced form exact to rounding simulates the step; else the dense A.
+constexpr double kSimulationResidual = 1e-12;
+
+}  // namespace
 
 ArchitectureAnalysis analyze_architecture(const Architecture& arch, const AnalysisOptions& options) {
   if (options.grid_rad_s.size() < 2) throw InputError("analysis: the frequency grid needs >= 2 points");
@@ -23,13 +66,28 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
   const double ts = arch.sample_time();
   ArchitectureAnalysis out;
 
-  // Poles of the whole closed loop (any input/output selection has the same A).
+  // Poles of the whole closed loop (any input/output selection has the same
+  // A): around a large plant by the loop's small determinant, with the
+  // dense QR iteration where that cannot be used.
+  std::vector<std::unique_ptr<LoopPoles>> loop_poles(arch.num_models());
   for (int m = 0; m < arch.num_models(); ++m) {
     const std::vector<std::string> none;
     const StateSpace cl = arch.closed_loop(m, none, none);
     ModelAnalysis ma;
     ma.model = m;
-    ma.poles = poles(cl);
+    const StateSpace& plant = arch.plant(m).realization();
+    auto structured = plant.num_states() >= LoopPoles::kWorthwhileStates
+                          ? std::make_unique<LoopPoles>(plant)
+                          : nullptr;
+    Eigen::VectorXcd values;
+    if (structured && structured->worthwhile() &&
+        structured->set_loop(cl.a(), cl.num_states() - plant.num_states()) &&
+        structured->eigenvalues(values)) {
+      ma.poles = poles_from_eigenvalues(values, ts);
+      loop_poles[m] = std::move(structured);
+    } else {
+      ma.poles = poles(cl);
+    }
     ma.spectral_radius = spectral_radius(ma.poles);
     ma.min_decay_rate = -spectral_abscissa(ma.poles, ts);
     // is_stable's rule (max Re s < 0 and <= -min_decay) on the same poles.
@@ -81,8 +139,9 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
       StepAnalysis sa;
       sa.axis = axis.name;
       sa.model = m;
-      const std::vector<Pole> seen = unstable(m) ? unstable_poles_of_channel(cl, 0, {0, 1})
-                                                 : std::vector<Pole>{};
+      const std::vector<Pole> seen = !unstable(m) ? std::vector<Pole>{}
+                                     : loop_poles[m] ? unstable_poles_seen(*loop_poles[m], out.models[m].poles, cl)
+                                                     : unstable_poles_of_channel(cl, 0, {0, 1});
       if (!seen.empty()) {
         out.models[m].unstable_axes.push_back(axis.name);
         sa.valid = false;
@@ -93,7 +152,10 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
         out.steps.push_back(std::move(sa));
         continue;
       }
-      const SimulationResult r = simulate(cl, Eigen::MatrixXd::Constant(steps, 1, options.step_size));
+      const bool reduced = loop_poles[m] && loop_poles[m]->structure_residual() <= kSimulationResidual;
+      const SimulationResult r =
+          reduced ? simulate_step(*loop_poles[m], cl, steps, options.step_size)
+                  : simulate(cl, Eigen::MatrixXd::Constant(steps, 1, options.step_size));
       if (!r.y.allFinite()) {  // an unstable pole the modal test could not separate
         sa.valid = false;
         sa.note = unstable_note(m) + ": the step response diverges";

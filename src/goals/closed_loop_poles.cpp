@@ -5,16 +5,39 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/lti/hessenberg_lu.hpp"
+#include "aerotune/lti/loop_poles.hpp"
 
 namespace aerotune::goals_detail {
+
+namespace {
+
+// Whether every dA entry between two states of different `label`s lies on
+// an edge of A's pattern (a parameter at exactly 0 can remove one).
+bool entries_between_on_pattern(const DerivativeIndex& index, const Eigen::MatrixXd& a,
+                                const std::vector<int>& label) {
+  for (const auto& list : index.entries) {
+    for (const auto& entry : list) {
+      if (label[entry.row] != label[entry.col] && a(entry.row, entry.col) == 0.0) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
 
 struct ClosedLoopPoles::PerModel {
   ClosedLoopEigen eigen;
   long long version = -1;
   bool stable = false;
+  // Around a large plant: the poles from the loop's small determinant,
+  // when `structured` holds at this version (else the dense path below).
+  std::unique_ptr<LoopPoles> loop_poles;
+  bool structured = false;
+  std::vector<int> outside_mark;  // 1 for the states outside the loop, at block_check_version
   // The strongly connected components of A's pattern at `version`: their
   // states (ascending), each state's component, each eigenvalue's.
   std::vector<std::vector<int>> components;
@@ -48,12 +71,20 @@ struct ClosedLoopPoles::PerModel {
 };
 
 ClosedLoopPoles::ClosedLoopPoles(const Architecture& architecture, int num_tunables,
-                                 ClosedLoopRealizations& loops, const long long& version)
+                                 ClosedLoopRealizations& loops, const long long& version,
+                                 bool structured)
     : architecture_(architecture),
       num_tunables_(num_tunables),
       loops_(loops),
       version_(version),
-      models_(architecture.num_models()) {}
+      models_(architecture.num_models()) {
+  for (int m = 0; structured && m < architecture.num_models(); ++m) {
+    const StateSpace& plant = architecture.plant(m).realization();
+    if (plant.num_states() < LoopPoles::kWorthwhileStates) continue;
+    auto loop = std::make_unique<LoopPoles>(plant);
+    if (loop->worthwhile()) models_[m].loop_poles = std::move(loop);
+  }
+}
 
 ClosedLoopPoles::~ClosedLoopPoles() = default;
 
@@ -71,8 +102,13 @@ const ClosedLoopEigen& ClosedLoopPoles::eigen(int model) {
   if (c.version == version_) return c.eigen;
   const StateSpace& sys = loops_.get(model, false).system;
   const int n = sys.num_states();
-  c.eigen.values.resize(n);
-  if (n > 0) {
+  const int plant_states = architecture_.plant(model).num_states();
+  // Started from the open-loop poles every time, not from the last
+  // evaluation's: which evaluation came last depends on the thread count.
+  c.structured = c.loop_poles && c.loop_poles->set_loop(sys.a(), n - plant_states) &&
+                 c.loop_poles->eigenvalues(c.eigen.values);
+  if (!c.structured) c.eigen.values.resize(n);
+  if (n > 0 && !c.structured) {
     const StateGraph& graph = loops_.graph(model);
     const auto& a = sys.a();
     c.assigned.assign(n, 0);
@@ -132,26 +168,51 @@ bool ClosedLoopPoles::derivative(int model, int index, Eigen::VectorXcd& dz) {
   const auto& a = loop.system.a();
   dz.setZero(num_tunables_);
   const std::complex<double> z = e.values(index);
+  if (c.structured) {
+    // w^H dA v / (w^H v) with the eigenvectors from the small determinant;
+    // for a pole of the block outside the loop, its block's eigenvectors,
+    // which need every dA entry between that block and the loop on A's
+    // pattern (else the whole A, below).
+    const LoopPoles::Eigenvectors kind = c.loop_poles->eigenvectors(z, c.v, c.w);
+    if (kind == LoopPoles::Eigenvectors::kNone) return false;
+    bool exact = true;
+    if (kind == LoopPoles::Eigenvectors::kOutside) {
+      if (c.block_check_version != version_) {
+        c.outside_mark.assign(n, 0);
+        for (int i : c.loop_poles->outside_states()) c.outside_mark[i] = 1;
+        c.blocks_hold = entries_between_on_pattern(dindex, a, c.outside_mark);
+        c.block_check_version = version_;
+      }
+      exact = c.blocks_hold;
+    }
+    if (exact) {
+      const std::complex<double> wv = c.w.dot(c.v);
+      if (!std::isfinite(std::abs(wv)) || std::abs(wv) < 1e-8 * c.w.norm() * c.v.norm()) return false;
+      for (int j = 0; j < num_tunables_; ++j) {
+        std::complex<double> sum = 0.0;
+        for (const auto& entry : dindex.entries[j]) {
+          sum += entry.value * std::conj(c.w(entry.row)) * c.v(entry.col);
+        }
+        dz(j) = sum / wv;
+      }
+      return true;
+    }
+  }
   // An eigenvalue of a component's diagonal block of the block triangular A
   // depends on that block alone while every dA entry between components
   // lies on an edge of A (a parameter at exactly 0 can remove one): its
   // right eigenvector is zero upstream of the block, its left one
   // downstream, and w^H dA v needs both only on the block. Else the whole A.
-  if (c.block_check_version != version_) {
-    c.blocks_hold = true;
-    for (const auto& list : dindex.entries) {
-      for (const auto& entry : list) {
-        const bool between = c.component_of[entry.row] != c.component_of[entry.col];
-        if (between && a(entry.row, entry.col) == 0.0) c.blocks_hold = false;
-      }
-    }
+  if (!c.structured && c.block_check_version != version_) {
+    c.blocks_hold = entries_between_on_pattern(dindex, a, c.component_of);
     c.block_check_version = version_;
   }
+  const bool on_blocks = !c.structured && c.blocks_hold;
   const Eigen::MatrixXd* h = &c.h;
   const Eigen::MatrixXd* q = &c.q;
   const std::vector<int>* states = nullptr;  // all of them
   double scale = 1.0;
-  if (c.blocks_hold) {
+  if (on_blocks) {
     const int id = c.eigen_component[index];
     states = &c.components[id];
     const int k = static_cast<int>(states->size());

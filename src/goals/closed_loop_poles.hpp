@@ -7,7 +7,9 @@
 // on the loops' blocks alone. An eigenvalue's derivative w^H dA v / (w^H v)
 // comes from its right and left eigenvectors by inverse iteration on its own
 // block in Hessenberg form (on the whole A when a parameter at exactly 0
-// leaves a dA entry between blocks off A's pattern).
+// leaves a dA entry between blocks off A's pattern). Around a large plant
+// the loop's poles come from its small determinant instead, O(n) per pole
+// (lti/loop_poles.hpp), and their derivatives from its eigenvectors.
 #pragma once
 
 #include <Eigen/Dense>
@@ -20,8 +22,10 @@ namespace aerotune::goals_detail {
 
 class ClosedLoopPoles {
  public:
+  // structured: around a large plant, the poles from the loop's small
+  // determinant (lti/loop_poles.hpp) where it applies.
   ClosedLoopPoles(const Architecture& architecture, int num_tunables,
-                  ClosedLoopRealizations& loops, const long long& version);
+                  ClosedLoopRealizations& loops, const long long& version, bool structured);
   ~ClosedLoopPoles();
 
   void reset();

@@ -56,7 +56,8 @@ struct GoalContext::Impl {
         loops(architecture, tunables, requests, version, stats),
         steps(architecture.num_models(), static_cast<int>(tunables.size()), loops, requests,
               version, stats),
-        poles(architecture, static_cast<int>(tunables.size()), loops, version) {}
+        poles(architecture, static_cast<int>(tunables.size()), loops, version,
+              options.structured_poles) {}
 
   // The time-domain caches on the current union; InputError for a model
   // index out of range.

@@ -121,5 +121,27 @@ TEST(StructuralModes, TheModelFileReadsBackExactly) {
   }
 }
 
+// Around a plant large enough for the closed-loop poles from the loop's
+// small determinant (lti/loop_poles.hpp), the tune is still the same to
+// the last bit on one thread and on two.
+TEST(StructuralModes, ALargePlantsTuneDoesNotDependOnTheThreadCount) {
+  const TuningSpec spec = testing::spec_with_states(testing::reference_spec(), 164);
+  const Architecture architecture = build_architecture(spec);
+  const auto goals = make_spec_goals(spec, architecture);
+  TuneOptions options = spec.tuning;
+  options.starts = 3;
+  options.seed = 1;
+  options.max_evaluations = 12;
+  options.threads = 1;
+  const TuneResult one = tune(architecture, goals, options, spec.goal_context);
+  options.threads = 2;
+  const TuneResult two = tune(architecture, goals, options, spec.goal_context);
+  ASSERT_EQ(one.parameters.size(), two.parameters.size());
+  for (Eigen::Index i = 0; i < one.parameters.size(); ++i) EXPECT_EQ(one.parameters(i), two.parameters(i)) << i;
+  EXPECT_EQ(one.summary.soft, two.summary.soft);
+  EXPECT_EQ(one.summary.hard, two.summary.hard);
+  EXPECT_EQ(one.summary.evaluations, two.summary.evaluations);
+}
+
 }  // namespace
 }  // namespace aerotune

@@ -50,6 +50,11 @@ struct GoalContextOptions {
   double refine_fraction = 0.5;
   // Memoised single-frequency evaluations per channel and model, >= 1.
   int memo_size = 8;
+  // The closed-loop poles around a plant of at least
+  // LoopPoles::kWorthwhileStates modal states from the loop's small
+  // determinant (lti/loop_poles.hpp, O(n) per pole); false: the dense QR
+  // iteration on the closed loop always (the path the tests check it by).
+  bool structured_poles = true;
 };
 
 // The closed loop of one model between the time-domain union signals.
