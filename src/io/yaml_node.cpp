@@ -58,17 +58,6 @@ std::vector<YAML::Mark> first_document_starts(const std::string& text) {
 }
 int mark_column(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.column + 1; }
 
-// Whether the text can hold a second document: that needs a document
-// marker ("---" or "...") at the start of a line after the first. The
-// counting pass above is a whole extra parse, which a large model file
-// (a 2000-state A) would pay for nothing.
-bool may_hold_several_documents(const std::string& text) {
-  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 1)) {
-    if (text.compare(at + 1, 3, "---") == 0 || text.compare(at + 1, 3, "...") == 0) return true;
-  }
-  return false;
-}
-
 bool ends_with(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
          text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -175,7 +164,7 @@ YamlNode YamlNode::load_string(const std::string& text, const std::string& sourc
   YAML::Node document;
   std::vector<YAML::Mark> starts;
   try {
-    if (may_hold_several_documents(text)) starts = first_document_starts(text);
+    starts = first_document_starts(text);
     document = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     const int line = mark_line(e.mark);
