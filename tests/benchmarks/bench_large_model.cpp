@@ -51,12 +51,9 @@ struct LargeFiles {
     std::ofstream(model, std::ios::binary) << testing::model_file_text(
         sys, "structural-2000",
         "R-50 hover with 993 structural modes on p and q (tests/support/structural_modes.hpp)");
-    // The reference spec with its models: list replaced by the one large model.
-    std::string text = read_text(testing::source_path("specs/r50-inner-loop.yaml"));
-    const std::size_t from = text.find("models:\n");
-    const std::size_t to = text.find("\n\n", from);
-    text.replace(from, to - from, "models:\n  - {name: structural-2000, file: structural-2000.yaml}");
-    std::ofstream(spec, std::ios::binary) << text;
+    std::ofstream(spec, std::ios::binary) << testing::spec_text_around(
+        read_text(testing::source_path("specs/r50-inner-loop.yaml")), "structural-2000",
+        "structural-2000.yaml");
   }
 };
 

@@ -119,12 +119,13 @@ BENCHMARK(BM_StructuralTuneOneStart)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// range(0): the plant's order; one evaluation of every spec goal on every
-// model with gradients, at the spec's start, after a warm-up evaluation.
-void BM_StructuralEvaluation(benchmark::State& state) {
-  const ReferenceProblem& p = structural(static_cast<int>(state.range(0)));
+// One evaluation of every spec goal on every model with gradients, at the
+// spec's start, after a warm-up evaluation.
+void evaluate(benchmark::State& state, const ReferenceProblem& p, bool structured_poles) {
   Architecture arch = p.architecture;
-  GoalContext context(arch, p.spec.goal_context);
+  GoalContextOptions options = p.spec.goal_context;
+  options.structured_poles = structured_poles;
+  GoalContext context(arch, options);
   std::vector<GoalValue> out;
   context.prepare();
   for (const auto& g : p.goals) g->evaluate(context, true, out);
@@ -134,12 +135,30 @@ void BM_StructuralEvaluation(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
   }
 }
+
+// range(0): the plant's order.
+void BM_StructuralEvaluation(benchmark::State& state) {
+  evaluate(state, structural(static_cast<int>(state.range(0))), true);
+}
 BENCHMARK(BM_StructuralEvaluation)
     ->Arg(14)
     ->Arg(54)
     ->Arg(114)
     ->Arg(314)
     ->Unit(benchmark::kMillisecond);
+
+// The same with the closed-loop poles always from the dense QR iteration,
+// about the size from which the loop's small determinant is used
+// (LoopPoles::kWorthwhileStates).
+void BM_StructuralEvaluationDensePoles(benchmark::State& state) {
+  evaluate(state, structural(static_cast<int>(state.range(0))), false);
+}
+BENCHMARK(BM_StructuralEvaluationDensePoles)
+    ->Arg(164)
+    ->Arg(214)
+    ->Arg(314)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StructuralEvaluation)->Arg(164)->Arg(214)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace aerotune

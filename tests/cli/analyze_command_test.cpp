@@ -1,10 +1,17 @@
 // aerotune analyze / spec expand, run as a user would.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "aerotune/io/model_file.hpp"
 #include "cli/run_cli.hpp"
+#include "support/reference_problem.hpp"
+#include "support/structural_modes.hpp"
 
 namespace aerotune::testing {
 namespace {
@@ -62,6 +69,41 @@ TEST(AnalyzeCommand, BadGainsFileIsExitTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("the spec has no parameter 'roll.kPP' (did you mean 'roll.kP'?)"), std::string::npos)
       << r.err;
+}
+
+// analyze of a spec around a 1200-state model: on a terminal (script(1)
+// gives it one) a progress line after a second, erased at the end; in a
+// pipe none. The report is the same either way.
+TEST(AnalyzeCommand, ALongAnalysisShowsProgressOnATerminalOnly) {
+  const std::string dir = testing::temp_path("-large");
+  std::filesystem::create_directories(dir);
+  const Model hover = load_model_file(testing::source_path("models/r50-hover.yaml"));
+  const StateSpace sys = testing::with_structural_modes(hover.system, testing::structural_modes_for_states(1200));
+  std::ofstream(dir + "/r50-1200.yaml") << testing::model_file_text(sys, "r50-1200", "a test");
+  std::ofstream(dir + "/spec.yaml") << testing::spec_text_around(
+      testing::read_text_file(testing::source_path("specs/r50-inner-loop.yaml")), "r50-1200", "r50-1200.yaml");
+  const auto piped = run_cli({"analyze", dir + "/spec.yaml", "--json"});
+  ASSERT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_EQ(piped.err, "");
+  const auto j = nlohmann::json::parse(piped.out);
+  ASSERT_EQ(j["models"].size(), 1u);
+  EXPECT_EQ(j["models"][0]["poles_z"].size(), 1200u + 20u) << "plant and controller states";
+  const std::string transcript = dir + "/typescript";
+  const std::string command = testing::shell_quote(AEROTUNE_EXE) + " analyze " +
+                              testing::shell_quote(dir + "/spec.yaml") + " --json > " +
+                              testing::shell_quote(dir + "/out.json");
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(std::system(("script -qec " + testing::shell_quote(command) + " " +
+                         testing::shell_quote(transcript) + " > /dev/null 2>&1").c_str()),
+            0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string shown = testing::read_text_file(transcript);
+  if (seconds > 1.5) {  // a machine fast enough to finish within the second shows nothing
+    EXPECT_NE(shown.find("\r  analyze: "), std::string::npos) << shown;
+    EXPECT_NE(shown.find("\r\33[K"), std::string::npos) << shown;  // erased
+  }
+  EXPECT_EQ(nlohmann::json::parse(testing::read_text_file(dir + "/out.json")), j);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SpecCommand, ExpandPrintsEveryBlock) {

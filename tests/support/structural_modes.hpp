@@ -116,4 +116,16 @@ inline std::string model_file_text(const StateSpace& sys, const std::string& nam
   return out;
 }
 
+// The text of `reference_spec_text` (specs/r50-inner-loop.yaml) with its
+// models: list replaced by the one model file `model_file` (a path
+// relative to where the spec is written).
+inline std::string spec_text_around(std::string reference_spec_text, const std::string& name,
+                                    const std::string& model_file) {
+  const std::size_t from = reference_spec_text.find("models:\n");
+  const std::size_t to = reference_spec_text.find("\n\n", from);
+  reference_spec_text.replace(from, to - from,
+                              fmt::format("models:\n  - {{name: {}, file: {}}}", name, model_file));
+  return reference_spec_text;
+}
+
 }  // namespace aerotune::testing
