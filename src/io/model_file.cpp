@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <utility>
 
 #include "aerotune/core/error.hpp"
@@ -14,6 +15,7 @@
 #include "aerotune/io/text_file.hpp"
 #include "aerotune/io/yaml_node.hpp"
 #include "io/matrix_expression.hpp"
+#include "io/quick_matrices.hpp"
 
 namespace aerotune {
 
@@ -92,9 +94,20 @@ ChannelList read_channels(const YamlNode& root, const std::string& key, const ch
   return out;
 }
 
+// Matrices read before the located reader (io/quick_matrices.hpp), by key.
+using QuickMatrixMap = std::map<std::string, Eigen::MatrixXd>;
+
+// Thrown when a quickly read matrix does not fit: the file is then read
+// again by the located reader alone, which reports where.
+struct ReadAgain {};
+
 // A matrix of rows; may be omitted when it has no entries, and D (zeros) always.
 Eigen::MatrixXd read_matrix(const YamlNode& root, const std::string& key, int rows, int cols,
-                            const char* rows_meaning) {
+                            const char* rows_meaning, const QuickMatrixMap& quick) {
+  if (const auto it = quick.find(key); it != quick.end()) {
+    if (it->second.rows() != rows || it->second.cols() != cols) throw ReadAgain{};
+    return it->second;
+  }
   const bool empty = rows == 0 || cols == 0;
   const auto value = root.optional(key);
   if (!value) {
@@ -243,7 +256,7 @@ ModelMetadata read_metadata(const YamlNode& root) {
   return metadata;
 }
 
-Model read_model(const YamlNode& root);
+Model read_model(const YamlNode& root, const QuickMatrixMap& quick = {});
 
 // A sample file: the model it names at the values it gives.
 void read_sample(const YamlNode& root, Model& model) {
@@ -298,7 +311,7 @@ void read_sample(const YamlNode& root, Model& model) {
   model.output_descriptions = base.output_descriptions;
 }
 
-Model read_model(const YamlNode& root) {
+Model read_model(const YamlNode& root, const QuickMatrixMap& quick) {
   if (!root.is_map()) {
     root.fail(fmt::format("expected a model (a map with format: {}), got {}", kModelFormat,
                           root.is_null() ? std::string("an empty document") : root.describe()));
@@ -355,10 +368,10 @@ Model read_model(const YamlNode& root) {
     read_parametric_matrix(root, "C", ModelMatrix::kC, p, n, "one per output", names, c, entries);
     read_parametric_matrix(root, "D", ModelMatrix::kD, p, m, "one per output", names, d, entries);
   } else {
-    a = read_matrix(root, "A", n, n, "one per state");
-    b = read_matrix(root, "B", n, m, "one per state");
-    c = read_matrix(root, "C", p, n, "one per output");
-    d = read_matrix(root, "D", p, m, "one per output");
+    a = read_matrix(root, "A", n, n, "one per state", quick);
+    b = read_matrix(root, "B", n, m, "one per state", quick);
+    c = read_matrix(root, "C", p, n, "one per output", quick);
+    d = read_matrix(root, "D", p, m, "one per output", quick);
   }
 
   try {
@@ -385,12 +398,24 @@ Model read_model(const YamlNode& root) {
 }  // namespace
 
 Model load_model_file(const std::string& path) {
-  Model model = read_model(YamlNode::load_file(path, "model file"));
+  Model model = parse_model(read_text_file(path, "model file"), path);
   model.path = path;
   return model;
 }
 
+// Matrices of fewer rows are left to the located reader alone.
+constexpr std::size_t kQuickRows = 64;
+
 Model parse_model(const std::string& text, const std::string& source) {
+  const io::QuickMatrices quick = io::read_quick_matrices(text, {"A", "B", "C", "D"}, kQuickRows);
+  if (!quick.matrices.empty()) {
+    try {
+      return read_model(YamlNode::load_string(quick.text, source), quick.matrices);
+    } catch (const InputError&) {
+      // The located reader on the whole text gives the message at its line.
+    } catch (const ReadAgain&) {
+    }
+  }
   return read_model(YamlNode::load_string(text, source));
 }
 

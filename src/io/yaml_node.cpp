@@ -15,6 +15,7 @@
 #include "aerotune/core/suggest.hpp"
 #include "aerotune/core/text.hpp"
 #include "aerotune/io/text_file.hpp"
+#include "io/quick_matrices.hpp"
 #include "yaml-cpp/eventhandler.h"
 #include "yaml-cpp/parser.h"
 
@@ -65,28 +66,6 @@ bool ends_with(const std::string& text, const std::string& suffix) {
 // "malformed JSON" for .json files, so the message speaks the user's format.
 const char* format_name(const std::string& source) {
   return ends_with(source, ".json") || ends_with(source, ".JSON") ? "JSON" : "YAML";
-}
-
-// YAML 1.2 core / JSON decimal: [-+]? (\.[0-9]+ | [0-9]+(\.[0-9]*)?) ([eE][-+]?[0-9]+)?
-bool is_decimal(const std::string& s) {
-  std::size_t i = 0;
-  const std::size_t n = s.size();
-  if (i < n && (s[i] == '-' || s[i] == '+')) ++i;
-  std::size_t digits = 0;
-  while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  if (i < n && s[i] == '.') {
-    ++i;
-    while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  }
-  if (digits == 0) return false;
-  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < n && (s[i] == '-' || s[i] == '+')) ++i;
-    std::size_t exponent_digits = 0;
-    while (i < n && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++exponent_digits;
-    if (exponent_digits == 0) return false;
-  }
-  return i == n;
 }
 
 bool is_integer(const std::string& s) {
@@ -540,15 +519,17 @@ Eigen::MatrixXd YamlNode::as_matrix(int rows, int cols, const std::string& rows_
   for (std::size_t i = 0; i < cells.size(); ++i) {
     for (std::size_t j = 0; j < cells[i].size(); ++j) {
       const YamlNode& cell = cells[i][j];
-      const std::string prefix = cell_prefix(i, j);
+      // The message is made only for an entry that fails: a large model
+      // has millions of entries.
       if (!cell.node_.IsScalar()) {
-        cell.fail(prefix + "expected a finite number, got " + cell.describe());
+        cell.fail(cell_prefix(i, j) + "expected a finite number, got " + cell.describe());
       }
       double value = 0.0;
       const std::string error = parse_number(cell.node_, "a finite number", value);
-      if (!error.empty()) cell.fail(prefix + error);
+      if (!error.empty()) cell.fail(cell_prefix(i, j) + error);
       if (!std::isfinite(value)) {
-        cell.fail(prefix + fmt::format("expected a finite number, got '{}'", cell.node_.Scalar()));
+        cell.fail(cell_prefix(i, j) +
+                  fmt::format("expected a finite number, got '{}'", cell.node_.Scalar()));
       }
       m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = value;
     }
