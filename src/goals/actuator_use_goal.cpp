@@ -74,6 +74,7 @@ class ActuatorUseGoal final : public Goal {
     const int np = context.num_tunables();
     const double step = std::abs(config_.step_size);
     out.resize(models().size());
+    std::vector<int> samples;
     Eigen::MatrixXd sample_gradients;
     std::vector<OutputWeights> terms(1);
     for (std::size_t mi = 0; mi < models().size(); ++mi) {
@@ -94,19 +95,10 @@ class ActuatorUseGoal final : public Goal {
           v.where = names_[l] + ": the step response diverges";
           continue;
         }
-        const std::vector<int> samples = goals_detail::peak_samples(y, config_.peaks, true);
-        if (gradient && !samples.empty()) {
-          context.step_sample_gradients(v.model, input, row, samples, sample_gradients);
-        }
         GoalPiece* pieces = v.pieces.data() + l * per_axis();
-        const double scale = step / limit_;
-        goals_detail::fill_top_pieces(
-            config_.peaks, np, static_cast<int>(samples.size()), gradient, pieces,
-            [&](int i) { return std::abs(y(samples[i])) * scale; },
-            [&](int i, Eigen::VectorXd& g) {
-              const double yk = y(samples[i]);
-              if (yk != 0.0) g = sample_gradients.col(i) * (yk > 0 ? scale : -scale);
-            });
+        goals_detail::fill_absolute_peak_pieces(context, v.model, input, row, y, config_.peaks,
+                                                step / limit_, gradient, pieces, samples,
+                                                sample_gradients);
         if (!samples.empty() && pieces[0].value > best) {
           best = pieces[0].value;
           v.where = fmt::format("{} at t = {:.3g} s", names_[l], samples[0] * context.sample_time());

@@ -91,18 +91,10 @@ class FeedforwardAuthorityGoal final : public Goal {
           best_where = names_[l] + ": the step response diverges";
           continue;
         }
-        goals_detail::peak_samples(y, config_.peaks, true, samples);
-        if (gradient && !samples.empty()) {
-          context.step_sample_gradients(v.model, input, row, samples, sample_gradients);
-        }
         GoalPiece* pieces = v.pieces.data() + l * per_loop();
-        goals_detail::fill_top_pieces(
-            config_.peaks, np, static_cast<int>(samples.size()), gradient, pieces,
-            [&](int i) { return std::abs(y(samples[i])) * scale; },
-            [&](int i, Eigen::VectorXd& g) {
-              const double yk = y(samples[i]);
-              if (yk != 0.0) g = sample_gradients.col(i) * (yk > 0 ? scale : -scale);
-            });
+        goals_detail::fill_absolute_peak_pieces(context, v.model, input, row, y, config_.peaks,
+                                                scale, gradient, pieces, samples,
+                                                sample_gradients);
         // Largest first: the first piece is this axis's worst peak.
         if (!samples.empty() && pieces[0].value > best) {
           best = pieces[0].value;

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <vector>
 
+#include "aerotune/goals/goal_context.hpp"
+#include "goals/pieces.hpp"
+
 namespace aerotune::goals_detail {
 
 // The samples k of the `count` largest local maxima of f(y_k) (f = |.| when
@@ -36,6 +39,30 @@ std::vector<int> peak_samples(const Eigen::DenseBase<Derived>& y, int count, boo
   std::vector<int> samples;
   peak_samples(y, count, absolute, samples);
   return samples;
+}
+
+// The `count` largest peaks of |y_k| * scale into pieces[0..count), largest
+// first (goal pieces bounding an absolute excursion). Each gradient is the
+// step's sample gradient times scale with the sign of y_k (zero where y_k is
+// zero, where |.| has no derivative). `y` is row `row` of the step on
+// `input` of `model`; `samples` receives the peaks' samples, and
+// `sample_gradients` is scratch kept across calls.
+template <typename Derived>
+void fill_absolute_peak_pieces(GoalContext& context, int model, int input, int row,
+                               const Eigen::DenseBase<Derived>& y, int count, double scale,
+                               bool gradient, GoalPiece* pieces, std::vector<int>& samples,
+                               Eigen::MatrixXd& sample_gradients) {
+  peak_samples(y, count, true, samples);
+  if (gradient && !samples.empty()) {
+    context.step_sample_gradients(model, input, row, samples, sample_gradients);
+  }
+  fill_top_pieces(
+      count, context.num_tunables(), static_cast<int>(samples.size()), gradient, pieces,
+      [&](int i) { return std::abs(y(samples[i])) * scale; },
+      [&](int i, Eigen::VectorXd& g) {
+        const double yk = y(samples[i]);
+        if (yk != 0.0) g = sample_gradients.col(i) * (yk > 0 ? scale : -scale);
+      });
 }
 
 }  // namespace aerotune::goals_detail
