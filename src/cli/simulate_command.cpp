@@ -26,6 +26,7 @@
 #include "aerotune/sim/continuous_plants.hpp"
 #include "aerotune/sim/manoeuvre_simulation.hpp"
 #include "aerotune/io/csv_table.hpp"
+#include "aerotune/io/text_file.hpp"
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
@@ -168,7 +169,9 @@ struct ExcitationInputs {
 ExcitationInputs read_excitation(const std::string& path, const Diagram& d) {
   ExcitationInputs out;
   if (path.empty()) return out;
-  const CsvTable head = read_csv_table(path, {"t"}, "t");
+  // Read once: the header decides the columns, the same text gives their values.
+  const std::string text = read_text_file(path, "CSV file");
+  const CsvTable head = parse_csv_table(text, path, {"t"}, "t");
   std::vector<std::string> names = {"t"};
   for (const CsvColumn& c : head.header) {
     if (c.name == "t") continue;
@@ -194,7 +197,7 @@ ExcitationInputs read_excitation(const std::string& path, const Diagram& d) {
   if (out.injections.empty()) {
     throw InputError(fmt::format("{}:{}: no signal columns beside 't'", path, head.header_line));
   }
-  const CsvTable table = read_csv_table(path, names, "t");
+  const CsvTable table = parse_csv_table(text, path, names, "t");
   const Eigen::VectorXd& t = table.columns[0];
   out.end_s = t(t.size() - 1);
   const int samples = static_cast<int>(std::floor(out.end_s / d.sample_time + 1e-9)) + 1;
