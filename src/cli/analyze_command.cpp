@@ -6,11 +6,13 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "aerotune/architecture/analysis.hpp"
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
+#include "aerotune/uncertainty/recorded_models.hpp"
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
@@ -194,10 +196,14 @@ void register_analyze_command(CLI::App& app) {
     check_output_directory(*out, "report");
     ProgressLine progress("analyze");
     progress.stage("reading the spec and its models");
-    const TuningSpec spec = load_tuning_spec(*spec_path);
+    std::optional<GainsFile> gains;
+    if (!gains_path->empty()) gains = load_gains_file(*gains_path);
+    // A worst-case design is analysed on the models it was tuned on.
+    const TuningSpec spec = gains ? with_recorded_models(load_tuning_spec(*spec_path), *gains, *gains_path)
+                                  : load_tuning_spec(*spec_path);
     progress.stage("building the architecture");
     Architecture arch = build_architecture(spec);
-    if (!gains_path->empty()) apply_gains(load_gains_file(*gains_path), *gains_path, arch);
+    if (gains) apply_gains(*gains, *gains_path, arch);
     progress.stage("closed-loop poles, margins and steps");
     const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(spec));
     // The spec's goals at these gains, by the code path `tune` reports with.

@@ -30,6 +30,7 @@
 #include "aerotune/report/design_figures.hpp"
 #include "aerotune/report/record_figures.hpp"
 #include "aerotune/report/report_page.hpp"
+#include "aerotune/uncertainty/recorded_models.hpp"
 #include "cli/analyze_report.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
@@ -190,9 +191,10 @@ void run_report(const ReportArgs& a) {
           "package, or leave out --svg-dir: the HTML report needs no browser to be written");
     }
   }
-  const TuningSpec spec = load_tuning_spec(a.spec);
-  Architecture arch = build_architecture(spec);
   const GainsFile gains = load_gains_file(a.gains);
+  // A worst-case design is reported on the models it was tuned on.
+  const TuningSpec spec = with_recorded_models(load_tuning_spec(a.spec), gains, a.gains);
+  Architecture arch = build_architecture(spec);
   apply_gains(gains, a.gains, arch);
 
   // The analysis and the goals exactly as `analyze --json` reports them.

@@ -30,6 +30,7 @@
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "aerotune/uncertainty/recorded_models.hpp"
 #include "cli/commands.hpp"
 #include "cli/format.hpp"
 #include "cli/output.hpp"
@@ -452,12 +453,16 @@ void run_simulate(const SimulateArgs& a) {
     throw InputError("-o - and --json would both write to stdout; give -o a file name");
   }
   check_output_directory(a.output, "run");
-  const TuningSpec spec = load_tuning_spec(a.spec);
+  std::optional<GainsFile> gains;
+  if (!a.gains.empty()) gains = load_gains_file(a.gains);
+  // A worst-case design flies the models it was tuned on too (--model NAME-worst-K).
+  const TuningSpec spec =
+      gains ? with_recorded_models(load_tuning_spec(a.spec), *gains, a.gains) : load_tuning_spec(a.spec);
   Architecture arch = build_architecture(spec);
-  if (a.gains.empty()) {
+  if (!gains) {
     fmt::print(stderr, "aerotune: no --gains given: simulating the spec's start values\n");
   } else {
-    apply_gains(load_gains_file(a.gains), a.gains, arch);
+    apply_gains(*gains, a.gains, arch);
   }
   // Fly the continuous-time models (CVODE between samples), not the
   // discretised plants the tuner uses. A computation delay has no

@@ -6,11 +6,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <optional>
 
 #include "aerotune/core/error.hpp"
 #include "aerotune/io/gains_file.hpp"
 #include "aerotune/problem/tuning_spec.hpp"
 #include "aerotune/core/suggest.hpp"
+#include "aerotune/uncertainty/recorded_models.hpp"
 #include "cli/output.hpp"
 
 namespace aerotune::cli {
@@ -46,11 +48,20 @@ int find_model(const Architecture& architecture, const std::string& name) {
 }
 
 SpecLoop load_spec_loop(const SpecLoopRequest& request) {
-  const TuningSpec spec = load_tuning_spec(request.spec);
+  TuningSpec spec = load_tuning_spec(request.spec);
   Architecture arch = build_architecture(spec);
-  // Names are checked before the gains file is read: a typo fails fast.
+  // The axis is checked before the gains file is read: a typo fails fast.
   // A copy: apply_gains may replace the architecture's internals.
   const AxisSpec loop = find_axis(arch.diagram(), request.axis);
+  std::optional<GainsFile> gains;
+  if (!request.gains.empty()) {
+    gains = load_gains_file(request.gains);
+    // A worst-case design's loop on any model it was tuned on (--model NAME-worst-K).
+    if (!gains->worst_case_models.empty()) {
+      spec = with_recorded_models(spec, *gains, request.gains);
+      arch = build_architecture(spec);
+    }
+  }
   const int model = find_model(arch, request.model);
   std::vector<std::string> inputs = {loop.command};
   for (const std::string& name : request.extra_inputs) {
@@ -66,7 +77,7 @@ SpecLoop load_spec_loop(const SpecLoopRequest& request) {
   if (out.start_values) {
     fmt::print(stderr, "aerotune: no --gains given: using the spec's start values\n");
   } else {
-    apply_gains(load_gains_file(request.gains), request.gains, arch);
+    apply_gains(*gains, request.gains, arch);
   }
   out.spec_path = request.spec;
   out.gains_path = request.gains;

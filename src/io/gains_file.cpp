@@ -138,6 +138,7 @@ GainsFile parse_gains_file(const std::string& text, const std::string& source) {
     for (const auto& node : w->elements()) {
       node.check_keys({"name", "of", "values"});
       ModelSampleRecord m;
+      m.location = node.where();
       m.name = node.required("name").as_string();
       m.of = node.required("of").as_string();
       const io::YamlNode values = node.required("values");

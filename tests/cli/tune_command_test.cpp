@@ -2,8 +2,10 @@
 // first-order plant (tests/fixtures/tune/heave-only.yaml) that tunes in a
 // fraction of a second: the JSON contract, the gains file that `analyze`
 // reproduces exactly, determinism across thread counts, and bad input.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -167,9 +169,47 @@ TEST(TuneCommand, WorstCaseRoundsAndTheModelSetInTheGainsFile) {
             std::string::npos)
       << file;
   EXPECT_NE(file.find("models: [\"nominal\", \"nominal-worst-1\""), std::string::npos) << file;
-  // The file reads back (analyze of the nominal model at these gains).
+  // The file reads back: analyze evaluates the design on the set it was tuned
+  // on, every goal on every model to the bit of tune's own report.
   const CliResult a = run_cli({"analyze", spec, "--gains", gains, "--json"});
-  EXPECT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto ja = nlohmann::json::parse(a.out);
+  ASSERT_EQ(ja["goals"].size(), j["goals"].size());
+  for (std::size_t g = 0; g < j["goals"].size(); ++g) {
+    EXPECT_EQ(ja["goals"][g]["model"], j["goals"][g]["model"]);
+    EXPECT_EQ(ja["goals"][g]["value"], j["goals"][g]["value"]) << ja["goals"][g];
+  }
+  EXPECT_EQ(ja["soft"], j["soft"]);
+  EXPECT_EQ(ja["hard"], j["hard"]);
+  // A loop command flies the added model by name.
+  const CliResult sim = run_cli({"simulate", spec, "--gains", gains, "--axis", "heave", "--model",
+                                 "nominal-worst-1", "--amplitude", "1", "--json"});
+  EXPECT_EQ(sim.exit_code, 0) << sim.err;
+  // A record that does not fit the spec is bad input, with its line.
+  const auto rewritten = [&](const std::string& from, const std::string& to) {
+    std::string text = file;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return write_temp_file(text, ".gains.yaml");
+  };
+  const std::string wrong_of = rewritten("of: \"nominal\"", "of: \"nominl\"");
+  const CliResult bad_of = run_cli({"analyze", spec, "--gains", wrong_of});
+  EXPECT_EQ(bad_of.exit_code, 2);
+  const std::size_t record = file.find("  - {name: \"nominal-worst-1\"");
+  const long record_line = 1 + std::count(file.begin(), file.begin() + static_cast<long>(record), '\n');
+  EXPECT_NE(bad_of.err.find(fmt::format("{}:{}: worst_case_models[0].of", wrong_of, record_line)),
+            std::string::npos)
+      << bad_of.err;
+  EXPECT_NE(bad_of.err.find("did you mean 'nominal'"), std::string::npos) << bad_of.err;
+  const std::string wrong_name = rewritten("values: {pole: ", "values: {pol: ");
+  const CliResult bad_name = run_cli({"analyze", spec, "--gains", wrong_name});
+  EXPECT_EQ(bad_name.exit_code, 2);
+  EXPECT_NE(bad_name.err.find("values.pol: model 'nominal' has no uncertain parameter 'pol' (did you mean 'pole'?)"),
+            std::string::npos)
+      << bad_name.err;
+  std::remove(wrong_of.c_str());
+  std::remove(wrong_name.c_str());
   const CliResult t = run_cli({"tune", spec, "-o", gains});
   EXPECT_NE(t.out.find("Worst-case search ("), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("round 1: tuned on 1 model"), std::string::npos) << t.out;

@@ -34,6 +34,7 @@ struct ModelSampleRecord {
   std::string name;
   std::string of;
   std::vector<std::pair<std::string, double>> values;
+  std::string location;  // "file:line: worst_case_models[i]" when read from a file
 };
 
 struct GainsFile {
