@@ -75,7 +75,14 @@ void run_export(const ExportArgs& a) {
   provenance.spec_hash = spec.hash;
   provenance.gains_path = a.gains;
   for (const SpecModel& m : spec.models) {
-    provenance.model_hashes.push_back(content_hash(read_text_file(m.path, "model file")));
+    std::string hash = content_hash(read_text_file(m.path, "model file"));
+    // A sample file holds only parameter values: the model it samples is
+    // half of what was tuned on.
+    if (!m.model.sample_of.empty()) {
+      hash += fmt::format(", sample of {} {}", std::filesystem::path(m.model.sample_of).filename().string(),
+                          content_hash(read_text_file(m.model.sample_of, "model file")));
+    }
+    provenance.model_hashes.push_back(hash);
   }
 
   CExportOptions options;

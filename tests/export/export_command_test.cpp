@@ -84,9 +84,13 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   p.spec_path = kSpec;
   p.spec_hash = spec.hash;
   p.gains_path = gains_path_;
-  for (const char* file : {"models/r50-hover.yaml", "models/r50-hover-soft-rotor.yaml",
-                           "models/r50-hover-stiff-rotor.yaml"}) {
-    p.model_hashes.push_back(content_hash(testing::read_text(testing::source_path(file))));
+  // The variants are sample files of the nominal model: each is stamped with
+  // the model it samples too.
+  const std::string base = content_hash(testing::read_text(testing::source_path("models/r50-hover.yaml")));
+  p.model_hashes.push_back(base);
+  for (const char* file : {"models/r50-hover-soft-rotor.yaml", "models/r50-hover-stiff-rotor.yaml"}) {
+    p.model_hashes.push_back(content_hash(testing::read_text(testing::source_path(file))) +
+                             ", sample of r50-hover.yaml " + base);
   }
   CExportOptions options;
   options.prefix = "r50";
@@ -103,7 +107,8 @@ TEST_F(ExportCommand, WritesTheLibrarysExportOfTheSpecWithTheGains) {
   EXPECT_NE(h.find("seed 7"), std::string::npos);
   EXPECT_NE(h.find(" * Exported:    1970-01-02T00:00:00Z"), std::string::npos);
   EXPECT_NE(h.find(spec.hash), std::string::npos);
-  EXPECT_NE(h.find(" * Models:      nominal (fnv1a64:"), std::string::npos);
+  EXPECT_NE(h.find(" * Models:      nominal (" + base + "), soft-rotor (fnv1a64:"), std::string::npos) << h;
+  EXPECT_NE(h.find(", sample of r50-hover.yaml " + base + "), stiff-rotor ("), std::string::npos) << h;
 
   // Same inputs, same bytes.
   const std::string again = dir_->file("again/r50_gains.h");
