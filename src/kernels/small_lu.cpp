@@ -1,12 +1,14 @@
-#include "kernels/small_lu.hpp"
-
-#include "kernels/lanes.hpp"
-
 // GCC notes at each lane helper's call that a 32-byte vector would be
 // returned differently without AVX: none is, the helpers are always inlined.
+// Before the includes: GCC reads the pragma's state at the line it warns
+// at, which for the algorithm's templates is in small_lu.hpp.
 #if defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
+
+#include "kernels/small_lu.hpp"
+
+#include "kernels/lanes.hpp"
 
 namespace aerotune::kernels {
 namespace {
