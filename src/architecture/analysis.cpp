@@ -9,6 +9,7 @@
 #include "aerotune/core/constants.hpp"
 #include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/core/error.hpp"
+#include "aerotune/lti/blocked_step.hpp"
 #include "aerotune/lti/loop_poles.hpp"
 #include "aerotune/lti/simulate.hpp"
 
@@ -57,6 +58,11 @@ constexpr double kSimulationResidual = 1e-12;
 }  // namespace
 
 ArchitectureAnalysis analyze_architecture(const Architecture& arch, const AnalysisOptions& options) {
+  return analyze_architecture(arch, options, nullptr);
+}
+
+ArchitectureAnalysis analyze_architecture(const Architecture& arch, const AnalysisOptions& options,
+                                          const ClosedLoopFrequencyResponse* plant_source) {
   if (options.grid_rad_s.size() < 2) throw InputError("analysis: the frequency grid needs >= 2 points");
   if (!(options.step_horizon_s > 0)) throw InputError("analysis: step_horizon_s must be > 0");
   if (!std::isfinite(options.min_decay) || options.min_decay < 0.0) {
@@ -103,14 +109,23 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
   // Loop at a time at each analysis point: S_ii from the joint injection,
   // L = 1/S - 1.
   if (!d.analysis_points.empty()) {
-    ClosedLoopFrequencyResponse fr(arch, d.analysis_points, d.analysis_points, options.grid_rad_s);
+    const bool shared = plant_source != nullptr && plant_source->num_models() == arch.num_models() &&
+                        plant_source->grid() == options.grid_rad_s;
+    ClosedLoopFrequencyResponse fr =
+        shared ? ClosedLoopFrequencyResponse(*plant_source, d.analysis_points, d.analysis_points)
+               : ClosedLoopFrequencyResponse(arch, d.analysis_points, d.analysis_points,
+                                             options.grid_rad_s);
     std::vector<Eigen::MatrixXcd> s;
     const double nyquist = kPi / ts;
-    // Every point and model on the grid at once: the margin search of each
-    // (point, model) reads it, and evaluates only its refinements.
+    // Every point's S_ii of every model on the grid at once (only those
+    // entries): the margin search of each (point, model) reads it, and
+    // evaluates only its refinements.
     const std::vector<double>& grid = fr.grid();
-    std::vector<std::vector<Eigen::MatrixXcd>> on_grid(grid.size());
-    for (std::size_t k = 0; k < grid.size(); ++k) fr.evaluate(static_cast<int>(k), on_grid[k]);
+    const int points = static_cast<int>(d.analysis_points.size());
+    std::vector<std::pair<int, int>> diagonal;
+    for (int i = 0; i < points; ++i) diagonal.emplace_back(i, i);
+    Eigen::MatrixXcd on_grid;  // (k, i + m * points)
+    fr.evaluate_entries_on_grid(diagonal, on_grid);
     for (std::size_t i = 0; i < d.analysis_points.size(); ++i) {
       for (int m = 0; m < arch.num_models(); ++m) {
         LoopAnalysis la;
@@ -126,13 +141,11 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
           // DC: z = 1 is a pole of every integrator; L is unbounded there.
           if (w <= 1e-12 * nyquist) return {std::numeric_limits<double>::infinity(), 0.0};
           const auto at = std::lower_bound(grid.begin(), grid.end(), w);
-          const std::vector<Eigen::MatrixXcd>* values = &s;
           if (at != grid.end() && *at == w) {
-            values = &on_grid[static_cast<std::size_t>(at - grid.begin())];
-          } else {
-            fr.evaluate_at(std::min(w, nyquist), s);
+            return 1.0 / on_grid(at - grid.begin(), static_cast<int>(i) + m * points) - 1.0;
           }
-          return 1.0 / (*values)[m](static_cast<int>(i), static_cast<int>(i)) - 1.0;
+          fr.evaluate_at(std::min(w, nyquist), s);
+          return 1.0 / s[m](static_cast<int>(i), static_cast<int>(i)) - 1.0;
         };
         la.margins = compute_loop_margins(loop, options.grid_rad_s, ts, options.margins);
         out.loops.push_back(std::move(la));
@@ -142,6 +155,8 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
 
   // Command steps.
   const int steps = static_cast<int>(std::llround(options.step_horizon_s / ts)) + 1;
+  // Every axis's closed loop has the same A: its powers are formed once.
+  std::vector<std::unique_ptr<BlockedStep>> blocked(arch.num_models());
   for (const AxisSpec& axis : d.axes) {
     if (axis.command.empty()) continue;
     for (int m = 0; m < arch.num_models(); ++m) {
@@ -163,9 +178,17 @@ ArchitectureAnalysis analyze_architecture(const Architecture& arch, const Analys
         continue;
       }
       const bool reduced = loop_poles[m] && loop_poles[m]->structure_residual() <= kSimulationResidual;
-      const SimulationResult r =
-          reduced ? simulate_step(*loop_poles[m], cl, steps, options.step_size)
-                  : simulate(cl, Eigen::MatrixXd::Constant(steps, 1, options.step_size));
+      SimulationResult r;
+      if (reduced) {
+        r = simulate_step(*loop_poles[m], cl, steps, options.step_size);
+      } else {
+        if (!blocked[m] || blocked[m]->a().size() != cl.a().size() ||
+            blocked[m]->a().cwiseNotEqual(cl.a()).any()) {
+          blocked[m] = std::make_unique<BlockedStep>(cl.a(), steps, cl.num_outputs());
+        }
+        r.t = Eigen::VectorXd::LinSpaced(steps, 0.0, static_cast<double>(steps - 1)) * ts;
+        r.y = blocked[m]->response(cl.b().col(0), cl.c(), cl.d().col(0), options.step_size);
+      }
       if (!r.y.allFinite()) {  // an unstable pole the modal test could not separate
         sa.valid = false;
         sa.note = unstable_note(m) + ": the step response diverges";

@@ -78,6 +78,16 @@ int checked_model(const Architecture& arch, int model) {
   return model;
 }
 
+// `model` of an evaluator of `only_model` (-1: every model).
+int checked_source_model(const Architecture& arch, int only_model, int model) {
+  checked_model(arch, model);
+  if (only_model >= 0 && model != only_model) {
+    throw InputError(fmt::format("frequency evaluator: model {} is not the source's (it evaluates model {})",
+                                 model, only_model));
+  }
+  return model;
+}
+
 std::vector<int> evaluated_models(const Architecture& arch, int only_model) {
   if (only_model >= 0) return {only_model};
   std::vector<int> all(arch.num_models());
@@ -119,7 +129,7 @@ void closure_row(const cd* v, const int* col, int e0, int e1, const cd* pp, int 
 struct ClosedLoopFrequencyResponse::Impl {
   Impl(const Architecture& architecture, const std::vector<std::string>& inputs,
        const std::vector<std::string>& outputs, std::vector<double> grid_rad_s,
-       const Impl* plant_source, int only_model);
+       const Impl* plant_source, int only_model, bool same_grid);
 
   const Architecture& arch;
   const std::vector<double> grid;
@@ -178,15 +188,17 @@ ClosedLoopFrequencyResponse::Impl::Impl(const Architecture& architecture,
                                         const std::vector<std::string>& inputs,
                                         const std::vector<std::string>& outputs,
                                         std::vector<double> grid_rad_s,
-                                        const Impl* plant_source, int only)
+                                        const Impl* plant_source, int only, bool same_grid)
     : arch(architecture),
       grid(checked_grid(architecture, std::move(grid_rad_s))),
       only_model(only),
       program(architecture, injected_signals(architecture, inputs),
               measured_signals(architecture, outputs)),
-      plant(plant_source != nullptr
-                ? PlantResponses(plant_source->plant)
-                : PlantResponses(architecture, evaluated_models(architecture, only), grid)),
+      plant(plant_source == nullptr
+                ? PlantResponses(architecture, evaluated_models(architecture, only), grid)
+            : same_grid ? PlantResponses(plant_source->plant)
+                        : PlantResponses(plant_source->plant,
+                                         plant_source->only_model < 0 ? only : 0, grid)),
       blocks(architecture, grid.size()),
       closure(program) {
   const int nu = program.nu, nv = program.nv, ny = program.ny;
@@ -449,31 +461,42 @@ ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& arc
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s)
     : ClosedLoopFrequencyResponse(architecture, std::move(inputs), std::move(outputs),
-                                  std::move(grid_rad_s), nullptr, -1) {}
+                                  std::move(grid_rad_s), nullptr, -1, false) {}
 
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
                                                          int model, std::vector<std::string> inputs,
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s)
     : ClosedLoopFrequencyResponse(architecture, std::move(inputs), std::move(outputs),
-                                  std::move(grid_rad_s), nullptr, checked_model(architecture, model)) {}
+                                  std::move(grid_rad_s), nullptr, checked_model(architecture, model),
+                                  false) {}
 
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(
     const ClosedLoopFrequencyResponse& plant_source, std::vector<std::string> inputs,
     std::vector<std::string> outputs)
     : ClosedLoopFrequencyResponse(plant_source.impl_->arch, std::move(inputs), std::move(outputs),
                                   plant_source.impl_->grid, plant_source.impl_.get(),
-                                  plant_source.impl_->only_model) {}
+                                  plant_source.impl_->only_model, true) {}
+
+ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(
+    const ClosedLoopFrequencyResponse& plant_source, int model, std::vector<std::string> inputs,
+    std::vector<std::string> outputs, std::vector<double> grid_rad_s)
+    : ClosedLoopFrequencyResponse(plant_source.impl_->arch, std::move(inputs), std::move(outputs),
+                                  std::move(grid_rad_s), plant_source.impl_.get(),
+                                  checked_source_model(plant_source.impl_->arch,
+                                                       plant_source.impl_->only_model, model),
+                                  false) {}
 
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(const Architecture& architecture,
                                                          std::vector<std::string> inputs,
                                                          std::vector<std::string> outputs,
                                                          std::vector<double> grid_rad_s,
-                                                         const Impl* plant_source, int only_model)
+                                                         const Impl* plant_source, int only_model,
+                                                         bool same_grid)
     : inputs_(std::move(inputs)),
       outputs_(std::move(outputs)),
       impl_(std::make_unique<Impl>(architecture, inputs_, outputs_, std::move(grid_rad_s),
-                                   plant_source, only_model)) {}
+                                   plant_source, only_model, same_grid)) {}
 
 ClosedLoopFrequencyResponse::~ClosedLoopFrequencyResponse() = default;
 ClosedLoopFrequencyResponse::ClosedLoopFrequencyResponse(ClosedLoopFrequencyResponse&&) noexcept =

@@ -37,6 +37,18 @@ PlantResponses::PlantResponses(const PlantResponses& other)
   for (std::size_t i = 0; i < memo_.size(); ++i) memo_[i].p = other.memo_.front().p;
 }
 
+PlantResponses::PlantResponses(const PlantResponses& other, int model,
+                               const std::vector<double>& grid_rad_s)
+    : evaluators_{other.evaluators_.at(static_cast<std::size_t>(model))} {
+  auto grid = std::make_shared<std::vector<std::vector<Eigen::MatrixXcd>>>(1);
+  (*grid)[0].resize(grid_rad_s.size());
+  for (std::size_t k = 0; k < grid_rad_s.size(); ++k) evaluators_[0].at_rad_s(grid_rad_s[k], (*grid)[0][k]);
+  grid_ = std::move(grid);
+  memo_.resize(kMemo);
+  const Eigen::MatrixXcd& p = other.memo_.front().p.at(static_cast<std::size_t>(model));
+  for (Memo& slot : memo_) slot.p.assign(1, Eigen::MatrixXcd(p.rows(), p.cols()));
+}
+
 const std::vector<Eigen::MatrixXcd>& PlantResponses::at(double w) {
   for (const Memo& slot : memo_) {
     if (slot.w == w) return slot.p;

@@ -22,6 +22,9 @@ class PlantResponses {
                  const std::vector<double>& grid_rad_s);
   // Another evaluator's: the grid responses shared, the off-grid memo its own.
   PlantResponses(const PlantResponses& other);
+  // Model `model` (index into other's models) of another's, on another
+  // grid: its reduction taken over, the grid responses computed by it.
+  PlantResponses(const PlantResponses& other, int model, const std::vector<double>& grid_rad_s);
 
   int num_models() const { return static_cast<int>(evaluators_.size()); }
   // Model m's response (plant outputs x plant inputs) at grid point k.

@@ -73,6 +73,11 @@ std::string FrequencyChannels::name(int channel) const {
   return c.input_name + " -> " + c.output_name;
 }
 
+std::pair<std::string, std::string> FrequencyChannels::signals(int channel) const {
+  const Channel& c = *channels_.at(channel);
+  return {c.input_name, c.output_name};
+}
+
 void FrequencyChannels::ensure_union() {
   if (!union_changed_ && grid_evaluator_) return;
   // Goals register channels as they first evaluate, so the union grows a few
@@ -133,8 +138,9 @@ const std::vector<double>& FrequencyChannels::inverse_bound_on_grid(const BoundP
 
 // The single-channel evaluator of one model, built on first use. Its grid
 // is one point: it only serves off-grid frequencies. The model's first one
-// reduces the plant (modal or Hessenberg form); the others take its
-// reduction over.
+// takes the plant's reduction (modal or Hessenberg form) over from the grid
+// evaluator, or makes it when there is none yet; the others take it over
+// from that first one.
 ClosedLoopFrequencyResponse& FrequencyChannels::channel_evaluator(int channel, int model) {
   Channel& c = *channels_.at(channel);
   std::unique_ptr<ClosedLoopFrequencyResponse>& e = c.models.at(model).evaluator;
@@ -143,6 +149,12 @@ ClosedLoopFrequencyResponse& FrequencyChannels::channel_evaluator(int channel, i
   std::vector<std::string> in{c.input_name}, out{c.output_name};
   if (source != nullptr) {
     e = std::make_unique<ClosedLoopFrequencyResponse>(*source, std::move(in), std::move(out));
+  } else if (grid_evaluator_) {
+    // The grid's evaluator has reduced every model's plant already.
+    e = std::make_unique<ClosedLoopFrequencyResponse>(*grid_evaluator_, model, std::move(in),
+                                                      std::move(out),
+                                                      std::vector<double>{grid_.front()});
+    source = e.get();
   } else {
     e = std::make_unique<ClosedLoopFrequencyResponse>(architecture_, model, std::move(in),
                                                       std::move(out),

@@ -31,6 +31,10 @@ class FrequencyChannels {
   int add(const std::string& input, const std::string& output);
   int size() const { return static_cast<int>(channels_.size()); }
   std::string name(int channel) const;
+  std::pair<std::string, std::string> signals(int channel) const;  // (input, output)
+  // The union evaluator on the grid (nullptr before the first channel is
+  // read there).
+  const ClosedLoopFrequencyResponse* grid_evaluator() const { return grid_evaluator_.get(); }
   const std::complex<double>* grid_column(int channel, int model);
   const std::vector<double>& inverse_bound_on_grid(const BoundProfile& profile);
   std::complex<double> value_at(int channel, int model, double w_rad_s);

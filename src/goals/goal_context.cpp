@@ -101,6 +101,14 @@ const GoalContextStats& GoalContext::stats() const { return impl_->stats; }
 int GoalContext::frequency_channel(const std::string& input, const std::string& output) {
   return impl_->frequency.add(input, output);
 }
+const ClosedLoopFrequencyResponse* GoalContext::grid_response() const {
+  return impl_->frequency.grid_evaluator();
+}
+
+std::pair<std::string, std::string> GoalContext::frequency_channel_signals(int channel) const {
+  return impl_->frequency.signals(channel);
+}
+
 int GoalContext::num_frequency_channels() const { return impl_->frequency.size(); }
 std::string GoalContext::frequency_channel_name(int channel) const {
   return impl_->frequency.name(channel);

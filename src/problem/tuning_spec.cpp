@@ -79,11 +79,13 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
 
 TuningSpec load_tuning_spec(const std::string& path) { return assembled(load_spec_file(path)); }
 
-Architecture build_architecture(const SpecFile& s) {
+Architecture build_architecture(const SpecFile& s) { return build_architecture(s, s.models); }
+
+Architecture build_architecture(const SpecFile& s, const std::vector<SpecModel>& models) {
   std::vector<std::unique_ptr<Block>> plants;
   std::vector<std::string> names;
   const double ts = s.diagram.sample_time;
-  for (const SpecModel& m : s.models) {
+  for (const SpecModel& m : models) {
     StateSpace sys = m.model.system;
     if (!sys.is_discrete()) {
       // A pole that grows by more than double's range over one sample

@@ -9,6 +9,8 @@
 
 #include "aerotune/architecture/analysis.hpp"
 #include "aerotune/core/error.hpp"
+#include "aerotune/goals/goal_context.hpp"
+#include "aerotune/tune/tune.hpp"
 #include "uncertainty/parallel.hpp"
 #include "uncertainty/sampled_spec.hpp"
 
@@ -18,21 +20,70 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The goals on one GoalContext over the sample's own architecture (the
+// default evaluator would copy the architecture first): the same numbers.
+class ContextGoals final : public GoalEvaluator {
+ public:
+  ContextGoals(GoalContext& context, const std::vector<const Goal*>& goals)
+      : context_(context), goals_(goals) {}
+  void evaluate(const Eigen::VectorXd&, bool gradient,
+                std::vector<std::vector<GoalValue>>& out) override {
+    out.resize(goals_.size());
+    for (std::size_t g = 0; g < goals_.size(); ++g) goals_[g]->evaluate(context_, gradient, out[g]);
+  }
+
+ private:
+  GoalContext& context_;
+  const std::vector<const Goal*>& goals_;
+};
+
+// What the samples of one uncertain model share: the spec narrowed to that
+// model (its goals, architecture and options), built once, and the
+// frequency channels its goals ask for on the nominal model.
+struct SampledModel {
+  SampledModel(const TuningSpec& spec, int model)
+      : sampled(spec, std::vector<SpecModel>{spec.models[model]}),
+        analysis(analysis_options(sampled.spec())) {
+    Architecture arch = build_architecture(sampled.spec());
+    const std::vector<std::unique_ptr<Goal>> goals = make_spec_goals(sampled.spec(), arch);
+    GoalContext context(arch, sampled.spec().goal_context);
+    context.prepare();
+    std::vector<GoalValue> values;
+    for (const auto& g : goals) g->evaluate(context, false, values);
+    for (int c = 0; c < context.num_frequency_channels(); ++c) {
+      channels.push_back(context.frequency_channel_signals(c));
+    }
+  }
+  uncertainty_detail::SampledSpec sampled;
+  AnalysisOptions analysis;
+  std::vector<std::pair<std::string, std::string>> channels;
+};
+
 // One sample, computed from nothing but its inputs (so any thread gives
-// the same bits).
-MonteCarloSample evaluate_sample(const TuningSpec& spec, const Eigen::VectorXd& parameters,
-                                 int model, int index, const Eigen::VectorXd& values,
+// the same bits): the numbers of evaluate_spec_goals and
+// analyze_architecture on the spec with this model alone.
+MonteCarloSample evaluate_sample(const TuningSpec& spec, const SampledModel& shared,
+                                 const Eigen::VectorXd& parameters, int model, int index,
+                                 const Eigen::VectorXd& values,
                                  const std::vector<std::string>& points,
                                  const std::vector<std::string>& axes) {
   MonteCarloSample out;
   out.index = index;
   out.model = model;
   out.values = values;
-  const uncertainty_detail::SampledSpec sampled(spec, model, values);
-  Architecture arch = build_architecture(sampled.spec());
+  const uncertainty_detail::SampledSpec& sampled = shared.sampled;
+  Architecture arch = build_architecture(
+      sampled.spec(), std::vector<SpecModel>{uncertainty_detail::model_at(spec, model, values)});
   arch.set_parameter_values(parameters);
   const std::vector<std::unique_ptr<Goal>> goals = make_spec_goals(sampled.spec(), arch);
-  const GoalEvaluation e = evaluate_spec_goals(sampled.spec(), arch, goals);
+  std::vector<const Goal*> pointers;
+  for (const auto& g : goals) pointers.push_back(g.get());
+  GoalContext context(arch, sampled.spec().goal_context);
+  for (const auto& [input, output] : shared.channels) context.frequency_channel(input, output);
+  context.prepare();
+  ContextGoals evaluator(context, pointers);
+  const GoalEvaluation e = evaluate_goal_reports(arch, pointers, evaluator, Eigen::VectorXd(),
+                                                 sampled.spec().tuning.feasibility_tolerance);
   out.goal_values.assign(spec.goals.size(), kNaN);
   for (const GoalReport& r : e.goals) {
     const int g = sampled.spec_goal(r.goal);
@@ -46,7 +97,7 @@ MonteCarloSample evaluate_sample(const TuningSpec& spec, const Eigen::VectorXd& 
       out.worst_hard_goal = static_cast<int>(g);
     }
   }
-  const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(sampled.spec()));
+  const ArchitectureAnalysis a = analyze_architecture(arch, shared.analysis, context.grid_response());
   out.stable = !a.models.empty() && a.models[0].stable;
   out.disk_margin.assign(points.size(), kNaN);
   out.gain_margin_db.assign(points.size(), kNaN);
@@ -169,6 +220,8 @@ MonteCarloResult run_monte_carlo(const TuningSpec& spec, const Eigen::VectorXd& 
       jobs.push_back({models[u], k, sample_parameter_values(ps, options.seed, stream)});
     }
   }
+  std::vector<std::unique_ptr<SampledModel>> shared(spec.models.size());
+  for (int m : models) shared[m] = std::make_unique<SampledModel>(spec, m);
   result.samples.resize(jobs.size());
   const auto after = [&](std::size_t done) {
     if (options.progress) options.progress(static_cast<int>(done), static_cast<int>(jobs.size()));
@@ -176,7 +229,8 @@ MonteCarloResult run_monte_carlo(const TuningSpec& spec, const Eigen::VectorXd& 
   result.threads = uncertainty_detail::parallel_for(
       jobs.size(), options.threads,
       [&](std::size_t j) {
-        result.samples[j] = evaluate_sample(spec, parameters, jobs[j].model, jobs[j].index,
+        result.samples[j] = evaluate_sample(spec, *shared[jobs[j].model], parameters,
+                                            jobs[j].model, jobs[j].index,
                                             jobs[j].values, result.points, result.axes);
       },
       after);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "aerotune/architecture/architecture.hpp"
+#include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/lti/analysis.hpp"
 #include "aerotune/lti/margins.hpp"
 #include "aerotune/lti/step_metrics.hpp"
@@ -71,5 +72,12 @@ struct ArchitectureAnalysis {
 // Throws InputError for an empty grid or a loop without a command.
 ArchitectureAnalysis analyze_architecture(const Architecture& architecture,
                                           const AnalysisOptions& options);
+// The same, the margins' evaluator sharing the plant's grid responses of
+// `plant_source` (an evaluator of `architecture` on options.grid_rad_s with
+// every model; else it is not used) instead of computing them again: the
+// same numbers, bit for bit.
+ArchitectureAnalysis analyze_architecture(const Architecture& architecture,
+                                          const AnalysisOptions& options,
+                                          const ClosedLoopFrequencyResponse* plant_source);
 
 }  // namespace aerotune

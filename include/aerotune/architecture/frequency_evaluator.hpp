@@ -46,6 +46,14 @@ class ClosedLoopFrequencyResponse {
   // may be destroyed afterwards.
   ClosedLoopFrequencyResponse(const ClosedLoopFrequencyResponse& plant_source,
                               std::vector<std::string> inputs, std::vector<std::string> outputs);
+  // Other channels of model `model` alone (this evaluator's model 0) on
+  // another grid: the plant's reduction of `plant_source` (which evaluates
+  // that model) taken over, its responses on `grid_rad_s` computed by it;
+  // the same numbers as the one-model constructor. InputError for a model
+  // the source does not evaluate.
+  ClosedLoopFrequencyResponse(const ClosedLoopFrequencyResponse& plant_source, int model,
+                              std::vector<std::string> inputs, std::vector<std::string> outputs,
+                              std::vector<double> grid_rad_s);
   ~ClosedLoopFrequencyResponse();
   ClosedLoopFrequencyResponse(ClosedLoopFrequencyResponse&&) noexcept;
 
@@ -84,7 +92,7 @@ class ClosedLoopFrequencyResponse {
   struct Impl;
   ClosedLoopFrequencyResponse(const Architecture& architecture, std::vector<std::string> inputs,
                               std::vector<std::string> outputs, std::vector<double> grid_rad_s,
-                              const Impl* plant_source, int only_model);
+                              const Impl* plant_source, int only_model, bool same_grid);
   std::vector<std::string> inputs_, outputs_;
   std::unique_ptr<Impl> impl_;
 };

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "aerotune/architecture/architecture.hpp"
+#include "aerotune/architecture/frequency_evaluator.hpp"
 #include "aerotune/goals/bound_profile.hpp"
 #include "aerotune/lti/frequency_grid.hpp"
 #include "aerotune/lti/peak_search.hpp"
@@ -124,6 +125,10 @@ class GoalContext {
   int frequency_channel(const std::string& input, const std::string& output);
   int num_frequency_channels() const;
   std::string frequency_channel_name(int channel) const;  // "input -> output"
+  // (input, output) of a channel: registering these on another context, in
+  // channel order, before its goals evaluate gives it the same channels and
+  // one grid sweep of their union instead of one per goal that adds some.
+  std::pair<std::string, std::string> frequency_channel_signals(int channel) const;
   // The channel of model `model` at every grid point: column[k], valid until
   // the next prepare() or new channel.
   const std::complex<double>* grid_column(int channel, int model);
@@ -136,6 +141,12 @@ class GoalContext {
   // Value and derivatives wrt tunables() at w.
   void derivatives_at(int channel, int model, double w_rad_s, std::complex<double>& value,
                       Eigen::VectorXcd& gradient);
+
+  // The closed loop on the grid that the channels are read from, whose
+  // plant responses another evaluator of the architecture may share
+  // (ClosedLoopFrequencyResponse's plant_source); nullptr until a channel
+  // has been read on the grid. Valid until the next new channel.
+  const ClosedLoopFrequencyResponse* grid_response() const;
 
   // --- Time domain ------------------------------------------------------
   // Registers time-domain signals and a horizon (samples after the step,

@@ -41,6 +41,9 @@ TuningSpec parse_tuning_spec(const std::string& text, const std::string& source)
 // The architecture of the spec around every model's plant (discretised at
 // the controller rate as the spec says).
 Architecture build_architecture(const SpecFile& spec);
+// The same around `models` instead of the spec's own (e.g. a spec model at
+// other parameter values), without copying the spec.
+Architecture build_architecture(const SpecFile& spec, const std::vector<SpecModel>& models);
 
 // The spec's goals, built on `architecture` (one of build_architecture(spec)).
 // Throws InputError located at the goal's entry for names the architecture
