@@ -138,6 +138,14 @@ int GoalContext::time_request(const std::vector<std::string>& inputs,
                               const std::vector<std::string>& outputs, int steps) {
   return impl_->requests.add(inputs, outputs, steps);
 }
+int GoalContext::num_time_requests() const { return impl_->requests.size(); }
+void GoalContext::time_request_signals(int handle, std::vector<std::string>& inputs,
+                                       std::vector<std::string>& outputs) const {
+  inputs.clear();
+  outputs.clear();
+  for (int i : impl_->requests.inputs(handle)) inputs.push_back(impl_->requests.union_inputs()[i]);
+  for (int o : impl_->requests.outputs(handle)) outputs.push_back(impl_->requests.union_outputs()[o]);
+}
 const std::vector<int>& GoalContext::time_inputs(int handle) const {
   return impl_->requests.inputs(handle);
 }

@@ -19,6 +19,7 @@ class TimeRequests {
   // below one sample); the same request again gets the same handle.
   int add(const std::vector<std::string>& inputs, const std::vector<std::string>& outputs,
           int steps);
+  int size() const { return static_cast<int>(requests_.size()); }
   // Union indices of a request's signals.
   const std::vector<int>& inputs(int handle) const { return requests_.at(handle).inputs; }
   const std::vector<int>& outputs(int handle) const { return requests_.at(handle).outputs; }

@@ -39,7 +39,7 @@ class ContextGoals final : public GoalEvaluator {
 
 // What the samples of one uncertain model share: the spec narrowed to that
 // model (its goals, architecture and options), built once, and the
-// frequency channels its goals ask for on the nominal model.
+// frequency channels and time requests its goals make on the nominal model.
 struct SampledModel {
   SampledModel(const TuningSpec& spec, int model)
       : sampled(spec, std::vector<SpecModel>{spec.models[model]}),
@@ -53,10 +53,23 @@ struct SampledModel {
     for (int c = 0; c < context.num_frequency_channels(); ++c) {
       channels.push_back(context.frequency_channel_signals(c));
     }
+    time_requests.resize(context.num_time_requests());
+    for (int h = 0; h < context.num_time_requests(); ++h) {
+      context.time_request_signals(h, time_requests[h].first, time_requests[h].second);
+    }
+    time_steps = context.union_steps();
+  }
+  // The channels and time requests of the goals, in the order they made
+  // them, registered up front on each sample's context.
+  void register_on(GoalContext& context) const {
+    for (const auto& [input, output] : channels) context.frequency_channel(input, output);
+    for (const auto& [inputs, outputs] : time_requests) context.time_request(inputs, outputs, time_steps);
   }
   uncertainty_detail::SampledSpec sampled;
   AnalysisOptions analysis;
   std::vector<std::pair<std::string, std::string>> channels;
+  std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> time_requests;
+  int time_steps = 0;
 };
 
 // One sample, computed from nothing but its inputs (so any thread gives
@@ -79,7 +92,7 @@ MonteCarloSample evaluate_sample(const TuningSpec& spec, const SampledModel& sha
   std::vector<const Goal*> pointers;
   for (const auto& g : goals) pointers.push_back(g.get());
   GoalContext context(arch, sampled.spec().goal_context);
-  for (const auto& [input, output] : shared.channels) context.frequency_channel(input, output);
+  shared.register_on(context);
   context.prepare();
   ContextGoals evaluator(context, pointers);
   const GoalEvaluation e = evaluate_goal_reports(arch, pointers, evaluator, Eigen::VectorXd(),

@@ -155,6 +155,14 @@ class GoalContext {
   // a step simulates only what its requested outputs depend on.
   int time_request(const std::vector<std::string>& inputs,
                    const std::vector<std::string>& outputs, int steps);
+  // The requests so far (handles 0 .. n-1) and a request's signal names:
+  // registering these on another context, in handle order and with
+  // union_steps(), before its goals evaluate gives it the same union at
+  // once, so that its steps are simulated once, not once per goal that
+  // widens the union.
+  int num_time_requests() const;
+  void time_request_signals(int handle, std::vector<std::string>& inputs,
+                            std::vector<std::string>& outputs) const;
   // Union indices of a request's signals.
   const std::vector<int>& time_inputs(int handle) const;
   const std::vector<int>& time_outputs(int handle) const;
