@@ -31,6 +31,11 @@ struct ParameterUncertainty {
   double box_sigmas = 2.0;  // kNormal: half-width of the search box in standard deviations
 };
 
+// Which stage of an identification fit moves a free parameter: the fit to
+// the frequency responses, or the output-error fit to time records that
+// follows it (the couplings, in the source's order of work).
+enum class FitStage { kFrequency, kTime };
+
 struct ModelParameter {
   std::string name;         // an identifier, unique in its model
   double value = 0.0;       // nominal (or identified) value
@@ -42,6 +47,7 @@ struct ModelParameter {
   // Whether an identification fit may move it (`free: false` fixes it).
   // Tuning and analysis use `value` either way.
   bool free = true;
+  FitStage stage = FitStage::kFrequency;  // `stage: time` in a file
   ParameterUncertainty uncertainty;
   std::string location;     // "file:line: parameters.NAME" where it was declared ("" in code)
 
