@@ -13,6 +13,7 @@
 #include "aerotune/ident/cifer_cost.hpp"
 #include "aerotune/ident/fit_model.hpp"
 #include "aerotune/ident/frequency_response_estimate.hpp"
+#include "aerotune/ident/model_frequency_response.hpp"
 #include "aerotune/lti/frequency_response.hpp"
 #include "aerotune/lti/state_space.hpp"
 
@@ -63,6 +64,22 @@ inline void add_noise(std::vector<MeasuredResponse>& data, double sigma_db, doub
       r.phase_deg[k] += sigma_db / std::sqrt(phase_weight) * normal(rng);
     }
   }
+}
+
+// dG/dv_k at w (rad/s) by central differences, step 1e-6 |v_k|.
+inline Eigen::MatrixXcd response_central_difference(const FitModel& model, const Eigen::VectorXd& v, int k,
+                                                    double w) {
+  ModelFrequencyResponseEvaluator plain(model, {});
+  ModelFrequencyResponse plus, minus;
+  const double h = 1e-6 * std::abs(v[k]);
+  Eigen::VectorXd vp = v, vm = v;
+  vp[k] += h;
+  vm[k] -= h;
+  plain.set_values(vp);
+  plain.at_rad_s(w, plus, false);
+  plain.set_values(vm);
+  plain.at_rad_s(w, minus, false);
+  return (plus.g - minus.g) / (2.0 * h);
 }
 
 }  // namespace aerotune::testing

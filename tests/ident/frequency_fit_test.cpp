@@ -58,21 +58,12 @@ TEST(ModelFrequencyResponse, DerivativesMatchCentralDifferences) {
   const FitModel model = fit_model(roll_yaw_model());
   const Eigen::VectorXd v = model.values();
   ModelFrequencyResponseEvaluator eval(model, model.free_parameters());
-  ModelFrequencyResponseEvaluator plain(model, {});
   eval.set_values(v);
-  ModelFrequencyResponse out, plus, minus;
+  ModelFrequencyResponse out;
   for (double w : {0.5, 8.0, 40.0}) {
     ASSERT_TRUE(eval.at_rad_s(w, out));
     for (int k = 0; k < model.num_parameters(); ++k) {
-      const double h = 1e-6 * std::abs(v[k]);
-      Eigen::VectorXd vp = v, vm = v;
-      vp[k] += h;
-      vm[k] -= h;
-      plain.set_values(vp);
-      plain.at_rad_s(w, plus, false);
-      plain.set_values(vm);
-      plain.at_rad_s(w, minus, false);
-      const Eigen::MatrixXcd fd = (plus.g - minus.g) / (2.0 * h);
+      const Eigen::MatrixXcd fd = testing::response_central_difference(model, v, k, w);
       EXPECT_LT((out.dg[k] - fd).norm(), 1e-6 * (fd.norm() + 1e-3 * out.g.norm()))
           << model.parameters[k].name << " at " << w << " rad/s";
     }

@@ -29,6 +29,9 @@ struct FitParameter {
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
   bool free = true;  // false: held at `value`
+  // A free parameter fitted to time records after the frequency fit (the
+  // couplings), held during it (model_identification.hpp).
+  bool time_stage = false;
 };
 
 struct FitModel {
