@@ -13,6 +13,10 @@ Writes, next to this script:
                              (+-20 %); 13 states + psi, outputs phi theta psi hdot p q r
   r50-hover-soft-rotor.yaml  the sample Lb, Ma x 0.8, tau_f x 1.2 (a vertex of the box)
   r50-hover-stiff-rotor.yaml the sample Lb, Ma x 1.2, tau_f x 0.8
+  r50-hover.structure.yaml   the fit structure for `aerotune fit`: the same
+                             equations, outputs u v added, the derivatives free
+                             at start values 10-25 % away from the published
+                             ones, a delay per input, the pairs to match
 
 Standard library only, so it runs anywhere:  python3 models/build_r50_models.py
 Numbers are written with repr(), which round-trips every double exactly. The
@@ -106,7 +110,34 @@ OUTPUTS = [
 ]
 
 
-def build_matrices():
+# The fit structure (r50-hover.structure.yaml). Held: the derivatives the
+# source gives as 0, and Kr: the yaw gyro's state has no scale of its own,
+# so only the product Nrfb Kr is determined (fix one of the two).
+FIXED_IN_FIT = ("Lw", "Mw", "Yped", "Mcol", "Kr")
+# Pure delay per input (s): flight-test latency and the sample-and-hold.
+DELAYS = (("dlat", "tau_lat"), ("dlon", "tau_lon"), ("dped", "tau_ped"), ("dcol", "tau_col"))
+DELAY_START = 0.02
+DELAY_UPPER = 0.1
+PADE_ORDER = 2
+# (input, output, from_hz, to_hz): on-axis and the main couplings; the
+# velocities at low frequency only, where they are the translational
+# dynamics and not the lightly damped zeros near the rotor-body modes.
+PAIRS = (
+    ("dlat", "p", 0.1, 5.0), ("dlon", "q", 0.1, 5.0), ("dped", "r", 0.1, 5.0), ("dcol", "hdot", 0.1, 5.0),
+    ("dlat", "phi", 0.1, 5.0), ("dlon", "theta", 0.1, 5.0),
+    ("dlat", "v", 0.03, 1.0), ("dlon", "u", 0.03, 1.0),
+    ("dlat", "q", 0.1, 5.0), ("dlon", "p", 0.1, 5.0), ("dcol", "r", 0.1, 5.0), ("dlat", "r", 0.1, 5.0),
+)
+
+
+def start_value(i, value):
+    """The i-th free derivative's start: +-(10 .. 25) % off the published value,
+    alternating in sign, to 4 significant digits (a user's rough guess)."""
+    scale = 1.0 + (1.0 if i % 2 == 0 else -1.0) * (0.10 + 0.15 * (i % 5) / 4.0)
+    return float("%.4g" % (value * scale))
+
+
+def build_matrices(outputs=None):
     """A, B, C, D (lists of rows) per the reference equations. An entry is a
     number or the text of an expression of the derivatives (a parameter
     name, or `X/tau_f`), as the model file writes it."""
@@ -161,9 +192,10 @@ def build_matrices():
     # psi' = r
     add("psi", "r", 1.0)
 
-    p = len(OUTPUTS)
+    outputs = OUTPUTS if outputs is None else outputs
+    p = len(outputs)
     c = [[0.0] * n for _ in range(p)]
-    for i, (name, _, _) in enumerate(OUTPUTS):
+    for i, (name, _, _) in enumerate(outputs):
         if name == "hdot":
             c[i][s["w"]] = -1.0  # hover, z down
         else:
@@ -276,6 +308,51 @@ def model_yaml(name, description, extra, header):
     return "\n".join(lines) + "\n"
 
 
+def structure_yaml(name, description, extra, header):
+    outputs = OUTPUTS + [("u", "ft/s", "forward body velocity"), ("v", "ft/s", "lateral body velocity (right)")]
+    a, b, c, d = build_matrices(outputs)
+    state_names = [x[0] for x in STATES]
+    input_names = [x[0] for x in INPUTS]
+    output_names = [x[0] for x in outputs]
+    lines = header_yaml(name, description, extra, header)
+    lines.append("sample_time: 0  # continuous")
+    lines += channels_yaml("states", STATES)
+    lines += channels_yaml("inputs", INPUTS)
+    lines += channels_yaml("outputs", outputs)
+    lines.append("parameters:  # start values; published values in r50-hover.yaml")
+    i = 0
+    for pname, value in NOMINAL.items():
+        fields = []
+        if pname in FIXED_IN_FIT:
+            fields.append("value: %s" % number(value))
+            fields.append("free: false")
+        else:
+            fields.append("value: %s" % number(start_value(i, value)))
+            i += 1
+        if pname in PARAMETER_UNITS:
+            fields.append("unit: %s" % quote(PARAMETER_UNITS[pname]))
+        if pname in PARAMETER_DESCRIPTIONS:
+            fields.append("description: %s" % quote(PARAMETER_DESCRIPTIONS[pname]))
+        if pname.startswith("tau"):
+            fields.append("lower: 0.001")
+        lines.append("  %s: {%s}" % (pname, ", ".join(fields)))
+    for input_name, pname in DELAYS:
+        lines.append("  %s: {value: %s, unit: \"s\", description: %s, lower: 0.0, upper: %s}"
+                     % (pname, number(DELAY_START), quote("pure delay of " + input_name), number(DELAY_UPPER)))
+    lines += matrix_yaml("A", a, [x + "'" for x in state_names], state_names, "rows: x'")
+    lines += matrix_yaml("B", b, [x + "'" for x in state_names], input_names, "rows: x'")
+    lines += matrix_yaml("C", c, output_names, state_names, "rows: outputs")
+    lines += matrix_yaml("D", d, output_names, input_names, "rows: outputs")
+    lines.append("delays:  # e^{-s tau} in the fit; a Pade approximant in the fitted model file")
+    for input_name, pname in DELAYS:
+        lines.append("  %s: {parameter: %s, pade_order: %d}" % (input_name, pname, PADE_ORDER))
+    lines.append("pairs:  # the responses matched, each over its band (Hz)")
+    for input_name, output_name, lo, hi in PAIRS:
+        lines.append("  - {input: %s, output: %s, from_hz: %s, to_hz: %s}"
+                     % (input_name, output_name, number(lo), number(hi)))
+    return "\n".join(lines) + "\n"
+
+
 def sample_yaml(name, description, extra, header, base_file, values):
     lines = header_yaml(name, description, extra, header)
     lines += [
@@ -329,6 +406,19 @@ def main():
              % (label, repr(lm), repr(tau))],
             "r50-hover.yaml", values,
         )
+
+    files["r50-hover.structure.yaml"] = structure_yaml(
+        "r50-hover-fitted",
+        "Fit structure of the R-50 hover model for aerotune fit: rigid body, rotor and "
+        "stabilizer-bar flapping, yaw damper, as r50-hover.yaml, with the body velocities u, v "
+        "as outputs and a pure delay per input. The free derivatives start 10-25 % away from "
+        "the published values; Lw, Mw, Yped, Mcol (0 in the source) and Kr (only Nrfb Kr is "
+        "identifiable) are held.",
+        dict(g_extra, variant="fit structure"),
+        ["Yamaha R-50 in hover: the structure `aerotune fit` adjusts (docs/model-format.md, "
+         "Fit structures).",
+         "Free derivatives at start values away from the published ones (r50-hover.yaml)."],
+    )
 
     for file_name, text in files.items():
         path = os.path.join(out_dir, file_name)

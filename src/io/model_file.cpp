@@ -15,6 +15,7 @@
 #include "aerotune/io/text_file.hpp"
 #include "aerotune/io/yaml_node.hpp"
 #include "io/matrix_expression.hpp"
+#include "io/model_reader.hpp"
 #include "io/quick_matrices.hpp"
 
 namespace aerotune {
@@ -30,7 +31,7 @@ const std::vector<std::string> kTopKeys = {"format",  "name",       "metadata", 
 const std::vector<std::string> kSampleKeys = {"format", "name", "metadata", "sample_of"};
 const std::vector<std::string> kParameterKeys = {"value", "unit",    "description", "lower", "upper",
                                                  "free",  "range",   "percent",     "sd",
-                                                 "box_sigmas"};
+                                                 "box_sigmas", "stage"};
 const std::vector<std::string> kMetadataKeys = {"vehicle", "condition", "source", "description",
                                                 "extra"};
 const std::vector<std::string> kChannelKeys = {"name", "unit", "description"};
@@ -137,6 +138,16 @@ ModelParameter read_parameter(const std::string& name, const YamlNode& node) {
   p.unit = node.get_string("unit", "");
   p.description = node.get_string("description", "");
   p.free = node.get_bool("free", true);
+  if (const auto stage = node.optional("stage")) {
+    const std::string s = stage->as_string();
+    if (s == "time") {
+      p.stage = FitStage::kTime;
+    } else if (s != "frequency") {
+      stage->fail(fmt::format("expected 'frequency' (the default: fitted to the frequency responses) or "
+                              "'time' (fitted to time records afterwards), got '{}'{}",
+                              s, did_you_mean(s, {"frequency", "time"})));
+    }
+  }
   if (auto v = node.optional("lower")) p.lower = v->as_finite_double();
   if (auto v = node.optional("upper")) p.upper = v->as_finite_double();
   if (!(p.lower < p.upper)) {
@@ -256,7 +267,8 @@ ModelMetadata read_metadata(const YamlNode& root) {
   return metadata;
 }
 
-Model read_model(const YamlNode& root, const QuickMatrixMap& quick = {});
+Model read_model(const YamlNode& root, const QuickMatrixMap& quick = {},
+                 const std::vector<std::string>& extra_keys = {});
 
 // A sample file: the model it names at the values it gives.
 void read_sample(const YamlNode& root, Model& model) {
@@ -311,12 +323,24 @@ void read_sample(const YamlNode& root, Model& model) {
   model.output_descriptions = base.output_descriptions;
 }
 
-Model read_model(const YamlNode& root, const QuickMatrixMap& quick) {
+Model read_model(const YamlNode& root, const QuickMatrixMap& quick,
+                 const std::vector<std::string>& extra_keys) {
   if (!root.is_map()) {
     root.fail(fmt::format("expected a model (a map with format: {}), got {}", kModelFormat,
                           root.is_null() ? std::string("an empty document") : root.describe()));
   }
-  root.check_keys(kTopKeys);
+  if (extra_keys.empty()) {
+    for (const char* key : {"delays", "pairs"}) {
+      if (const auto node = root.optional(key)) {
+        node->fail(fmt::format("'{}' belongs to a fit structure (aerotune fit reads it), not to a model "
+                               "file: a fitted model writes its delays as Pade states",
+                               key));
+      }
+    }
+  }
+  std::vector<std::string> keys = kTopKeys;
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  root.check_keys(keys);
 
   if (!root.has("format")) {
     root.fail(fmt::format("missing key 'format' (a model file says format: {})", kModelFormat));
@@ -396,6 +420,10 @@ Model read_model(const YamlNode& root, const QuickMatrixMap& quick) {
 }
 
 }  // namespace
+
+Model io_detail::read_model_node(const YamlNode& root, const std::vector<std::string>& extra_keys) {
+  return read_model(root, {}, extra_keys);
+}
 
 Model load_model_file(const std::string& path) {
   Model model = parse_model(read_text_file(path, "model file"), path);

@@ -32,4 +32,16 @@ inline std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// `all` with its 1-based line `line` replaced by `text` (dropped when "").
+inline std::string replace_line(const std::string& all, int line, const std::string& text) {
+  std::string out;
+  int n = 1;
+  for (std::size_t start = 0; start < all.size(); ++n) {
+    const std::size_t end = all.find('\n', start);
+    out += n == line ? (text.empty() ? "" : text + "\n") : all.substr(start, end - start + 1);
+    start = end + 1;
+  }
+  return out;
+}
+
 }  // namespace aerotune::testing

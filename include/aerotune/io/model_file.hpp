@@ -46,4 +46,12 @@ Model load_model_file(const std::string& path);
 // Same, from text; `source` names it in messages.
 Model parse_model(const std::string& text, const std::string& source);
 
+// The model as a model file (YAML) that parse_model reads back to the same
+// model, bit for bit: numbers written shortest round-trip, a parametric
+// model's entries as their expressions and its parameters with their
+// bounds, flags and uncertainty (an `sd` uncertainty with its box_sigmas).
+// `header` is written first as comment lines. A sample file is written as
+// the model it stands for.
+std::string model_file_text(const Model& model, const std::string& header = "");
+
 }  // namespace aerotune
