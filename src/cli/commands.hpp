@@ -34,6 +34,8 @@ void register_report_command(CLI::App& app);
 void register_excite_command(CLI::App& app);
 // aerotune frf (src/cli/frf_command.cpp).
 void register_frf_command(CLI::App& app);
+// aerotune fit (src/cli/fit_command.cpp).
+void register_fit_command(CLI::App& app);
 // aerotune blocks (src/cli/blocks_command.cpp).
 void register_blocks_command(CLI::App& app);
 // aerotune goals (src/cli/goals_command.cpp).

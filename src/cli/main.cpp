@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   aerotune::cli::register_report_command(app);
   aerotune::cli::register_excite_command(app);
   aerotune::cli::register_frf_command(app);
+  aerotune::cli::register_fit_command(app);
   aerotune::cli::register_blocks_command(app);
   aerotune::cli::register_goals_command(app);
 

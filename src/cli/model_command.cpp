@@ -231,7 +231,8 @@ std::string info_text(const Model& model) {
   std::string out = fmt::format("model        {}{}\n", model.name,
                                 model.path.empty() ? "" : "  (" + model.path + ")");
   const auto line = [&out](const char* label, const std::string& value) {
-    if (!value.empty()) out += fmt::format("{:<13}{}\n", label, value);
+    // A long label (an extra key) keeps a blank before its value.
+    if (!value.empty()) out += fmt::format("{:<12} {}\n", label, value);
   };
   line("vehicle", md.vehicle);
   line("condition", md.condition);
