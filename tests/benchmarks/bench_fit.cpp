@@ -1,43 +1,35 @@
-// The frequency-domain fit on the R-50 hover structure (36 free
-// parameters, 12 pairs, 100 frequencies each over its band, exact
-// responses at coherence 0.9) from start values 10-25 % away from the
-// published ones; and one cost-and-Jacobian evaluation, the fit's unit of
-// work. Counters: the iterations, the cost at start and end and the worst
-// relative error of a fitted parameter against the published value.
+// The frequency-domain fit on the shipped R-50 hover structure
+// (models/r50-hover.structure.yaml: 39 free parameters, 12 pairs, 100
+// frequencies each over its band, exact responses at coherence 0.9 from
+// the published derivatives and 10 ms delays) from the structure's start
+// values, 10-25 % away from the published ones; and one cost-and-Jacobian
+// evaluation, the fit's unit of work. Counters: the iterations, the cost at
+// start and end and the worst relative error of a fitted parameter against
+// the truth.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "aerotune/ident/cifer_cost.hpp"
 #include "aerotune/ident/frequency_fit.hpp"
-#include "ident/fit_test_data.hpp"
-#include "ident/r50_term_model.hpp"
+#include "ident/r50_structure.hpp"
 
 namespace {
 
 using namespace aerotune;
 
 struct R50Case {
-  FitModel truth, start;
+  FitModel start;
+  Eigen::VectorXd truth;
   std::vector<MeasuredResponse> data;
 };
 
 const R50Case& r50_case() {
   static const R50Case c = [] {
     R50Case out;
-    out.truth = testing::fit_model(testing::r50_term_model());
-    for (const auto& pair : testing::r50_pairs()) {
-      const auto [from, to] = testing::r50_fit_band_hz(pair.second);
-      out.data.push_back(testing::exact_responses(out.truth, out.truth.values(), {pair},
-                                                  testing::log_grid_hz(from, to, 100), 0.9)[0]);
-    }
-    out.start = out.truth;
-    int i = 0;
-    for (auto& p : out.start.parameters) {
-      if (!p.free) continue;
-      p.value *= 1.0 + (i % 2 == 0 ? 1.0 : -1.0) * (0.10 + 0.15 * (i % 5) / 4.0);
-      ++i;
-    }
+    out.start = testing::r50_fit_model();
+    out.truth = testing::r50_published_values(0.01);
+    out.data = testing::r50_exact_data(out.truth, 100, 0.9);
     return out;
   }();
   return c;
@@ -51,8 +43,8 @@ void BM_FitR50FromStart(benchmark::State& state) {
     benchmark::DoNotOptimize(fit.values.data());
   }
   double worst = 0.0;
-  for (int k = 0; k < c.truth.num_parameters(); ++k) {
-    const double v = c.truth.parameters[k].value;
+  for (int k = 0; k < c.truth.size(); ++k) {
+    const double v = c.truth[k];
     if (v != 0.0) worst = std::max(worst, std::abs(fit.values[k] - v) / std::abs(v));
   }
   state.counters["free"] = static_cast<double>(fit.free_parameters.size());
