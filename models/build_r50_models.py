@@ -17,6 +17,9 @@ Writes, next to this script:
                              equations, outputs u v added, the derivatives free
                              at start values 10-25 % away from the published
                              ones, a delay per input, the pairs to match
+  r50-hover-on-axis.structure.yaml  the same for a sweep test of the attitude
+                             loops: the on-axis pairs only, the derivatives
+                             such a test does not excite held at their start
 
 Standard library only, so it runs anywhere:  python3 models/build_r50_models.py
 Numbers are written with repr(), which round-trips every double exactly. The
@@ -128,6 +131,14 @@ PAIRS = (
     ("dlat", "v", 0.03, 1.0), ("dlon", "u", 0.03, 1.0),
     ("dlat", "q", 0.1, 5.0), ("dlon", "p", 0.1, 5.0), ("dcol", "r", 0.1, 5.0), ("dlat", "r", 0.1, 5.0),
 )
+
+
+# What a sweep per axis (0.3-8 Hz, attitudes and rates measured, no body
+# velocities) does not determine: the translational derivatives and the
+# couplings. The on-axis structure holds them at their start values.
+UNEXCITED = ("Xu", "Xa", "Yv", "Yb", "Lu", "Lv", "Mu", "Mv", "Za", "Zb", "Zr", "Nv", "Np", "Nw",
+             "Ab", "Ba", "Alat", "Blon", "Ncol")
+ON_AXIS = (("dlat", "p"), ("dlon", "q"), ("dped", "r"), ("dcol", "hdot"), ("dlat", "phi"), ("dlon", "theta"))
 
 
 def start_value(i, value):
@@ -308,7 +319,7 @@ def model_yaml(name, description, extra, header):
     return "\n".join(lines) + "\n"
 
 
-def structure_yaml(name, description, extra, header):
+def structure_yaml(name, description, extra, header, pairs=PAIRS, held=()):
     outputs = OUTPUTS + [("u", "ft/s", "forward body velocity"), ("v", "ft/s", "lateral body velocity (right)")]
     a, b, c, d = build_matrices(outputs)
     state_names = [x[0] for x in STATES]
@@ -328,6 +339,8 @@ def structure_yaml(name, description, extra, header):
             fields.append("free: false")
         else:
             fields.append("value: %s" % number(start_value(i, value)))
+            if pname in held:
+                fields.append("free: false")
             i += 1
         if pname in PARAMETER_UNITS:
             fields.append("unit: %s" % quote(PARAMETER_UNITS[pname]))
@@ -347,7 +360,7 @@ def structure_yaml(name, description, extra, header):
     for input_name, pname in DELAYS:
         lines.append("  %s: {parameter: %s, pade_order: %d}" % (input_name, pname, PADE_ORDER))
     lines.append("pairs:  # the responses matched, each over its band (Hz)")
-    for input_name, output_name, lo, hi in PAIRS:
+    for input_name, output_name, lo, hi in pairs:
         lines.append("  - {input: %s, output: %s, from_hz: %s, to_hz: %s}"
                      % (input_name, output_name, number(lo), number(hi)))
     return "\n".join(lines) + "\n"
@@ -418,6 +431,20 @@ def main():
         ["Yamaha R-50 in hover: the structure `aerotune fit` adjusts (docs/model-format.md, "
          "Fit structures).",
          "Free derivatives at start values away from the published ones (r50-hover.yaml)."],
+    )
+
+    files["r50-hover-on-axis.structure.yaml"] = structure_yaml(
+        "r50-hover-fitted",
+        "Fit structure of the R-50 hover model for a sweep test of the attitude and heave loops "
+        "(one axis at a time, attitudes and rates measured): the on-axis pairs only; the "
+        "translational derivatives and the couplings, which such a test does not excite, held "
+        "at their start values; otherwise as r50-hover.structure.yaml.",
+        dict(g_extra, variant="fit structure, on-axis"),
+        ["Yamaha R-50 in hover: the structure `aerotune fit` adjusts to a sweep test of the "
+         "attitude loops (on-axis pairs).",
+         "Held at their start values: %s." % ", ".join(UNEXCITED)],
+        pairs=[p for p in PAIRS if (p[0], p[1]) in ON_AXIS],
+        held=UNEXCITED,
     )
 
     for file_name, text in files.items():

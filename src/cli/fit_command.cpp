@@ -1,4 +1,5 @@
 // aerotune fit STRUCTURE.yaml --frf frf/ [--records rec1.csv ...] -o model.yaml [--json]
+//   [--hold-s T] [--name NAME] [--time t]
 // A parametric model fitted to measured frequency responses (the folder
 // `aerotune frf` writes), then its time-stage parameters to flight records
 // by output error, then checked against every record in the time domain;
@@ -39,6 +40,7 @@ struct FitArgs {
   std::vector<std::string> records;
   std::string time = "t";
   std::string name;
+  double hold_s = 0.0;
   std::string output;
   bool json = false;
 };
@@ -46,7 +48,7 @@ struct FitArgs {
 std::string pair_name(const std::string& input, const std::string& output) { return input + "-to-" + output; }
 
 // The pair's CSV from `aerotune frf -o DIR`: hz, mag_db, phase_deg, coherence.
-MeasuredResponse read_pair(const std::string& dir, const FitPair& pair) {
+MeasuredResponse read_pair(const std::string& dir, const FitPair& pair, double hold_s) {
   const std::string path = (fs::path(dir) / (pair_name(pair.input, pair.output) + ".csv")).string();
   if (!fs::is_regular_file(path)) {
     std::vector<std::string> present;
@@ -73,7 +75,10 @@ MeasuredResponse read_pair(const std::string& dir, const FitPair& pair) {
   for (Eigen::Index k = 0; k < t.rows(); ++k) {
     r.hz.push_back(t.columns[0](k));
     r.mag_db.push_back(t.columns[1](k));
-    r.phase_deg.push_back(t.columns[2](k));
+    // Records of held actuators measure the hold's half-sample lag too,
+    // 180 f T deg, which the continuous model must not have (tune
+    // discretises the plant with the hold again).
+    r.phase_deg.push_back(t.columns[2](k) + 180.0 * t.columns[0](k) * hold_s);
     r.coherence.push_back(t.columns[3](k));
   }
   int inside = 0;
@@ -209,7 +214,10 @@ void run_fit(const FitArgs& a) {
   check_output_directory(a.output, "fitted model");
   const FitStructure structure = load_fit_structure(a.structure);
   std::vector<MeasuredResponse> data;
-  for (const FitPair& p : structure.pairs) data.push_back(read_pair(a.frf, p));
+  if (!(a.hold_s >= 0.0) || !std::isfinite(a.hold_s)) {
+    throw InputError(fmt::format("--hold-s {}: expected the records' sample time in s (>= 0)", a.hold_s));
+  }
+  for (const FitPair& p : structure.pairs) data.push_back(read_pair(a.frf, p, a.hold_s));
   TimeRecords records;
   if (!a.records.empty()) records = read_records(a.records, a.time, structure.model.system);
 
@@ -238,6 +246,7 @@ void run_fit(const FitArgs& a) {
   auto& extra = fitted.metadata.extra;
   extra["fit_structure"] = a.structure;
   extra["fit_frf"] = a.frf;
+  if (a.hold_s > 0.0) extra["fit_hold_s"] = format_exact(a.hold_s);
   for (const PairCost& c : result.frequency.costs) extra["fit_cost_" + pair_name(c.input, c.output)] = format_exact(c.cost);
   extra["fit_cost_average"] = format_exact(result.frequency.average_cost);
   if (result.time) {
@@ -276,6 +285,9 @@ void register_fit_command(CLI::App& app) {
                   "Flight records (CSV: time, every model input, measured outputs): the time-stage fit and "
                   "the time-domain match");
   cmd->add_option("--time", a->time, "Time column of the records (default t)");
+  cmd->add_option("--hold-s", a->hold_s,
+                  "Sample time (s) of records whose actuators were held (zero-order hold): its half-sample "
+                  "lag is taken out of the measured phase, so the fitted continuous model excludes it");
   cmd->add_option("--name", a->name, "Name of the fitted model (default: the structure's)");
   cmd->add_option("-o,--output", a->output, "The fitted model file (YAML)")->required();
   cmd->add_flag("--json", a->json, "Print the parameters, costs, correlations and time-domain match as JSON");

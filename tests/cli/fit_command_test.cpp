@@ -29,14 +29,15 @@ std::string number(double v) {
 }
 
 // The structure's pairs at the published values, 0.1 dB of noise, as
-// `frf -o DIR` writes them.
-std::string frf_folder() {
-  static const std::string dir = [] {
+// `frf -o DIR` writes them; with `hold_s`, the lag of a hold of that
+// sample time added (180 f T deg).
+std::string write_frf_folder(double hold_s) {
     const std::string d = temp_path("-frf");
     fs::create_directories(d);
     std::vector<MeasuredResponse> data = r50_exact_data(r50_published_values(), 60, 0.9);
     add_noise(data, 0.1, 0.01745, 5);
-    for (const MeasuredResponse& r : data) {
+    for (MeasuredResponse& r : data) {
+      for (std::size_t k = 0; k < r.hz.size(); ++k) r.phase_deg[k] -= 180.0 * r.hz[k] * hold_s;
       std::ofstream out(d + "/" + r.input + "-to-" + r.output + ".csv");
       out << "hz,mag_db,phase_deg,coherence,re,im,random_error\n";
       for (std::size_t k = 0; k < r.hz.size(); ++k) {
@@ -47,7 +48,10 @@ std::string frf_folder() {
       }
     }
     return d;
-  }();
+}
+
+std::string frf_folder() {
+  static const std::string dir = write_frf_folder(0.0);
   return dir;
 }
 
@@ -115,6 +119,24 @@ TEST(FitCommand, FitsTheR50StructureAndWritesAModelThatModelInfoAndTuneRead) {
   const CliResult tune = run_cli({"tune", spec_path, "--starts", "1", "--quiet", "-o", temp_path(".gains.yaml"), "--json"});
   ASSERT_EQ(tune.exit_code, 0) << tune.err;
   EXPECT_TRUE(nlohmann::json::parse(tune.out)["feasible"].get<bool>());
+}
+
+TEST(FitCommand, HoldSTakesTheHoldsLagOutOfTheMeasuredPhase) {
+  const std::string held = write_frf_folder(0.01);
+  for (const double hold : {0.0, 0.01}) {
+    const CliResult r = run_cli({"fit", "models/r50-hover.structure.yaml", "--frf", held, "--hold-s",
+                                 number(hold), "-o", temp_path(".yaml"), "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    // The truth's delays are 10 ms; the hold adds 5 ms unless taken out.
+    const double expected = hold > 0.0 ? 0.01 : 0.015;
+    for (const char* tau : {"tau_lat", "tau_lon", "tau_ped", "tau_col"}) {
+      EXPECT_NEAR(j["parameters"][tau]["value"].get<double>(), expected,
+                  4.0 * j["parameters"][tau]["cr_bound"].get<double>()) << tau << " hold " << hold;
+    }
+  }
+  EXPECT_EQ(run_cli({"fit", "models/r50-hover.structure.yaml", "--frf", held, "--hold-s", "-1", "-o",
+                     temp_path(".yaml")}).exit_code, 2);
 }
 
 // A 3211 on the cyclics, the published model flown from rest, sampled at 50 Hz.

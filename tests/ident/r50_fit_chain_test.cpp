@@ -17,34 +17,19 @@ namespace aerotune {
 namespace {
 
 // The flight test excites one axis at a time at 0.3-8 Hz and measures no
-// body velocity: of the structure's pairs it gives the on-axis ones (its
-// coupling responses are below the turbulence: at the true parameters they
-// cost 300-700 each), and it does not determine the translational
-// derivatives nor the couplings. Those are held at the structure's start
-// values, as an engineer holds what a test did not excite at a prior
-// model's values.
-bool on_axis(const FitPair& p) {
-  return (p.input == "dlat" && (p.output == "p" || p.output == "phi")) ||
-         (p.input == "dlon" && (p.output == "q" || p.output == "theta")) || (p.input == "dped" && p.output == "r") ||
-         (p.input == "dcol" && p.output == "hdot");
-}
+// body velocity; its coupling responses are below the turbulence (at the
+// true parameters they cost 300-700 each). So the structure is the
+// on-axis one (models/r50-hover-on-axis.structure.yaml): the on-axis
+// pairs, the translational derivatives and the couplings held at their
+// start values.
+const FitStructure& structure() { return testing::r50_on_axis_structure(); }
 
-FitModel chain_model() {
-  FitModel model = testing::r50_fit_model();
-  for (const char* name : {"Xu", "Xa", "Yv", "Yb", "Lu", "Lv", "Mu", "Mv", "Za", "Zb", "Zr", "Nv", "Np", "Nw", "Ab",
-                           "Ba", "Alat", "Blon", "Ncol"}) {
-    model.parameters[static_cast<std::size_t>(model.parameter_index(name))].free = false;
-  }
-  return model;
-}
-
-// The on-axis pairs of the structure from the flight test's JIO
-// responses, each over the part of its band they cover.
+// The structure's pairs from the flight test's JIO responses, each over
+// the part of its band they cover.
 std::vector<MeasuredResponse> flight_test_data() {
   const FrfResult& frf = testing::r50_flight_test();
   std::vector<MeasuredResponse> out;
-  for (const FitPair& want : testing::r50_structure().pairs) {
-    if (!on_axis(want)) continue;
+  for (const FitPair& want : structure().pairs) {
     for (const FrfPair& p : frf.pairs) {
       if (p.input != want.input || p.output != want.output) continue;
       MeasuredResponse r;
@@ -70,7 +55,7 @@ std::vector<MeasuredResponse> flight_test_data() {
 #define ON_AXIS_ONLY 1
 #define HOLD_AT_TRUTH 1
 const IdentificationResult& chain_fit() {
-  static const IdentificationResult fit = identify_model(chain_model(), flight_test_data(), nullptr);
+  static const IdentificationResult fit = identify_model(testing::r50_fit_model(structure()), flight_test_data(), nullptr);
   return fit;
 }
 

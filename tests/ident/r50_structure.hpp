@@ -22,8 +22,14 @@ inline const FitStructure& r50_structure() {
   return s;
 }
 
-inline FitModel r50_fit_model() {
-  const FitStructure& s = r50_structure();
+// models/r50-hover-on-axis.structure.yaml: the on-axis pairs, the
+// derivatives a sweep per axis does not excite held.
+inline const FitStructure& r50_on_axis_structure() {
+  static const FitStructure s = load_fit_structure(r50_source_path("models/r50-hover-on-axis.structure.yaml"));
+  return s;
+}
+
+inline FitModel r50_fit_model(const FitStructure& s = r50_structure()) {
   return parametric_fit_model(*s.model.parametric, s.input_delays());
 }
 
