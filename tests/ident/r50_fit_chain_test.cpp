@@ -52,8 +52,6 @@ std::vector<MeasuredResponse> flight_test_data() {
   return out;
 }
 
-#define ON_AXIS_ONLY 1
-#define HOLD_AT_TRUTH 1
 const IdentificationResult& chain_fit() {
   static const IdentificationResult fit = identify_model(testing::r50_fit_model(structure()), flight_test_data(), nullptr);
   return fit;
