@@ -205,7 +205,7 @@ void run_tune(const TuneCommandOptions& c) {
                                                      return x.worst_case && m.name.rfind(x.name + "-worst-", 0) == 0;
                                                    }) - loaded.models.begin());
       gains_file.worst_case_models.push_back(
-          {m.name, loaded.models[of].name, uncertain_values(loaded, of, m.model.parametric->values())});
+          {m.name, loaded.models[of].name, uncertain_values(loaded, of, m.model.parametric->values()), ""});
     }
   }
   const std::string gains_text = format_gains_file(gains_file);
