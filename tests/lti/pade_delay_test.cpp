@@ -37,7 +37,9 @@ TEST(PadeDelay, IsAnAllPassWhosePhaseIsTheDelayAtLowFrequency) {
       const cd h = response(p, w);
       EXPECT_NEAR(std::abs(h), 1.0, 1e-12) << n << " " << w;
       // The [n/n] approximant's phase error grows as w^(2n+1).
-      if (w <= 0.5) EXPECT_NEAR(std::arg(h), -w, 2.0 * std::pow(w, 2 * n + 1) / 12.0 + 1e-14) << n << " " << w;
+      if (w <= 0.5) {
+        EXPECT_NEAR(std::arg(h), -w, 2.0 * std::pow(w, 2 * n + 1) / 12.0 + 1e-14) << n << " " << w;
+      }
     }
   }
   EXPECT_THROW(pade_delay(0), InputError);
