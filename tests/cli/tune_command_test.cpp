@@ -133,7 +133,10 @@ TEST(TuneCommand, ReportsTheParametersThatEndAtABound) {
   // The unconstrained tune ends with kP inside its bounds.
   const CliResult free = run_cli({"tune", kSpec, "-o", gains, "--json"});
   ASSERT_EQ(free.exit_code, 0) << free.err;
-  for (const auto& b : nlohmann::json::parse(free.out)["active_bounds"]) {
+  // Parsed into a variable: a range-for over a member of a temporary would
+  // read the document after it is destroyed.
+  const auto free_json = nlohmann::json::parse(free.out);
+  for (const auto& b : free_json["active_bounds"]) {
     EXPECT_NE(b["parameter"], "heave.kP") << b;
   }
   std::remove(spec.c_str());
