@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.hpp"
@@ -130,15 +132,27 @@ TEST(TuneCommand, ReportsTheParametersThatEndAtABound) {
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_NE(t.out.find("Tuned parameters at a bound"), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("heave.kP"), std::string::npos);
-  // The unconstrained tune ends with kP inside its bounds.
+  // The unconstrained tune (kP in [0, 10]) takes more proportional gain than
+  // the 0.25 that held it above. Its own active bounds are exactly the
+  // tuned gains whose values sit at a bound of the spec (y within the
+  // tolerance, 1e-6 of the range): the report and the parameters agree.
   const CliResult free = run_cli({"tune", kSpec, "-o", gains, "--json"});
   ASSERT_EQ(free.exit_code, 0) << free.err;
   // Parsed into a variable: a range-for over a member of a temporary would
   // read the document after it is destroyed.
   const auto free_json = nlohmann::json::parse(free.out);
-  for (const auto& b : free_json["active_bounds"]) {
-    EXPECT_NE(b["parameter"], "heave.kP") << b;
+  EXPECT_GT(free_json["parameters"]["heave.kP"].get<double>(), 0.25 + 1e-3);
+  const std::map<std::string, std::pair<double, double>> spec_bounds = {
+      {"heave.kP", {0, 10}}, {"heave.kI", {0, 10}}, {"heave.a", {-0.99, 0.99}},
+      {"heave.b", {-0.99, 0.99}}, {"heave.c", {-10, 10}}};
+  std::set<std::string> at_bound, listed;
+  for (const auto& [name, range] : spec_bounds) {
+    const double v = free_json["parameters"][name].get<double>();
+    const double tolerance = 1e-6 * (range.second - range.first);
+    if (std::abs(v - range.first) <= tolerance || std::abs(v - range.second) <= tolerance) at_bound.insert(name);
   }
+  for (const auto& b : free_json["active_bounds"]) listed.insert(b["parameter"].get<std::string>());
+  EXPECT_EQ(listed, at_bound) << free_json["active_bounds"];
   std::remove(spec.c_str());
   std::remove(gains.c_str());
 }
