@@ -1,4 +1,4 @@
-// Shared by the spec tests: paths in the source tree, whole-file reads, and
+// Shared by the io tests: paths in the source tree, whole-file reads, and
 // the message of an expected InputError.
 #pragma once
 

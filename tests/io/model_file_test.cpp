@@ -9,6 +9,7 @@
 #include <string>
 
 #include "aerotune/core/error.hpp"
+#include "io/io_test_helpers.hpp"
 
 namespace aerotune {
 namespace {
@@ -44,21 +45,7 @@ const char* const kTiny =
 
 // kTiny with line `line` (1-based) replaced by `text` (may hold several lines or none).
 std::string tiny_with(int line, const std::string& text) {
-  std::string out;
-  int n = 1;
-  std::size_t start = 0;
-  const std::string tiny = kTiny;
-  while (start < tiny.size()) {
-    const std::size_t end = tiny.find('\n', start);
-    if (n == line) {
-      out += text.empty() ? "" : text + "\n";
-    } else {
-      out += tiny.substr(start, end - start + 1);
-    }
-    start = end + 1;
-    ++n;
-  }
-  return out;
+  return testing::replace_line(kTiny, line, text);
 }
 
 std::string model_error(const std::string& text, const std::string& source = "models/x.yaml") {

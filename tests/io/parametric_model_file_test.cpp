@@ -34,14 +34,7 @@ const char* const kFirstOrder =
     "C: [[1 + 0.5*c]]\n";                                          // 13
 
 std::string with_line(int line, const std::string& text) {
-  std::string out, all = kFirstOrder;
-  int n = 1;
-  for (std::size_t start = 0; start < all.size(); ++n) {
-    const std::size_t end = all.find('\n', start);
-    out += n == line ? (text.empty() ? "" : text + "\n") : all.substr(start, end - start + 1);
-    start = end + 1;
-  }
-  return out;
+  return testing::replace_line(kFirstOrder, line, text);
 }
 
 TEST(ParametricModelFile, ReadsParametersAndExpressions) {
