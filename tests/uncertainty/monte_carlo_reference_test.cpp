@@ -16,6 +16,7 @@
 #include "aerotune/uncertainty/monte_carlo.hpp"
 #include "io/io_test_helpers.hpp"
 #include "support/reference_problem.hpp"
+#include "uncertainty/standalone_analysis.hpp"
 
 namespace aerotune {
 namespace {
@@ -61,15 +62,7 @@ TEST(MonteCarloReference, EachSampleIsTheOrdinaryAnalysisOfItsModel) {
   ASSERT_EQ(r.samples.size(), 3u);  // only the nominal model is uncertain
   for (const MonteCarloSample& s : r.samples) {
     const TuningSpec one = spec_on_sample(spec, s.values);
-    Architecture arch = build_architecture(one);
-    arch.set_parameter_values(gains);
-    const auto goals = make_spec_goals(one, arch);
-    const GoalEvaluation e = evaluate_spec_goals(one, arch, goals);
-    ASSERT_EQ(e.goals.size(), s.goal_values.size());
-    for (std::size_t g = 0; g < e.goals.size(); ++g) {
-      EXPECT_EQ(s.goal_values[g], e.goals[g].value) << e.goals[g].name;  // bit for bit
-    }
-    const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(one));
+    const ArchitectureAnalysis a = testing::expect_goals_of_standalone_analysis(one, gains, s);
     ASSERT_EQ(a.loops.size(), r.points.size());
     for (std::size_t p = 0; p < r.points.size(); ++p) {
       EXPECT_EQ(s.disk_margin[p], a.loops[p].margins.disk.alpha) << r.points[p];

@@ -13,6 +13,7 @@
 
 #include "aerotune/core/error.hpp"
 #include "io/io_test_helpers.hpp"
+#include "uncertainty/standalone_analysis.hpp"
 
 namespace aerotune {
 namespace {
@@ -52,15 +53,7 @@ TEST(MonteCarlo, SamplesAreTheDrawsAndEachIsAnOrdinaryAnalysis) {
     const std::string from = "file: uncertain-climb.yaml";
     text.replace(text.find(from), from.size(), "file: " + model);
     const TuningSpec one = parse_tuning_spec(text, source(kSpec));
-    Architecture arch = build_architecture(one);
-    arch.set_parameter_values(gains);
-    const auto goals = make_spec_goals(one, arch);
-    const GoalEvaluation e = evaluate_spec_goals(one, arch, goals);
-    ASSERT_EQ(e.goals.size(), s.goal_values.size());
-    for (std::size_t g = 0; g < e.goals.size(); ++g) {
-      EXPECT_EQ(s.goal_values[g], e.goals[g].value) << e.goals[g].name;  // bit for bit
-    }
-    const ArchitectureAnalysis a = analyze_architecture(arch, analysis_options(one));
+    const ArchitectureAnalysis a = testing::expect_goals_of_standalone_analysis(one, gains, s);
     EXPECT_EQ(s.stable, a.models[0].stable);
     EXPECT_EQ(s.disk_margin[0], a.loops[0].margins.disk.alpha);
     EXPECT_EQ(s.t90_s[0], a.steps[0].metrics.t90_s);
