@@ -263,16 +263,22 @@ def box(name):
     return (min(lo, hi), max(lo, hi))
 
 
+def described_fields(name):
+    """A derivative's unit, description and physical bound, as the model and the structure write them."""
+    fields = []
+    if name in PARAMETER_UNITS:
+        fields.append("unit: %s" % quote(PARAMETER_UNITS[name]))
+    if name in PARAMETER_DESCRIPTIONS:
+        fields.append("description: %s" % quote(PARAMETER_DESCRIPTIONS[name]))
+    if name.startswith("tau"):
+        fields.append("lower: 0.001")  # a time constant stays positive
+    return fields
+
+
 def parameters_yaml():
     lines = ["parameters:  # stability and control derivatives (ft, s, rad)"]
     for name, value in NOMINAL.items():
-        fields = ["value: %s" % number(value)]
-        if name in PARAMETER_UNITS:
-            fields.append("unit: %s" % quote(PARAMETER_UNITS[name]))
-        if name in PARAMETER_DESCRIPTIONS:
-            fields.append("description: %s" % quote(PARAMETER_DESCRIPTIONS[name]))
-        if name.startswith("tau"):
-            fields.append("lower: 0.001")  # a time constant stays positive
+        fields = ["value: %s" % number(value)] + described_fields(name)
         if name in UNCERTAIN:
             lo, hi = box(name)
             fields.append("range: [%s, %s]" % (number(lo), number(hi)))
@@ -301,35 +307,40 @@ def header_yaml(name, description, extra, header):
     return lines
 
 
-def model_yaml(name, description, extra, header):
-    a, b, c, d = build_matrices()
-    state_names = [s[0] for s in STATES]
-    input_names = [s[0] for s in INPUTS]
-    output_names = [s[0] for s in OUTPUTS]
-    lines = header_yaml(name, description, extra, header)
-    lines.append("sample_time: 0  # continuous")
+def signals_yaml(outputs):
+    """The continuous-time model's sample time and its state, input and output channels."""
+    lines = ["sample_time: 0  # continuous"]
     lines += channels_yaml("states", STATES)
     lines += channels_yaml("inputs", INPUTS)
-    lines += channels_yaml("outputs", OUTPUTS)
-    lines += parameters_yaml()
-    lines += matrix_yaml("A", a, [x + "'" for x in state_names], state_names, "rows: x'")
+    lines += channels_yaml("outputs", outputs)
+    return lines
+
+
+def matrices_yaml(outputs):
+    """A, B, C, D of the equations with these outputs, rows and columns named."""
+    a, b, c, d = build_matrices(outputs)
+    state_names = [x[0] for x in STATES]
+    input_names = [x[0] for x in INPUTS]
+    output_names = [x[0] for x in outputs]
+    lines = matrix_yaml("A", a, [x + "'" for x in state_names], state_names, "rows: x'")
     lines += matrix_yaml("B", b, [x + "'" for x in state_names], input_names, "rows: x'")
     lines += matrix_yaml("C", c, output_names, state_names, "rows: outputs")
     lines += matrix_yaml("D", d, output_names, input_names, "rows: outputs")
+    return lines
+
+
+def model_yaml(name, description, extra, header):
+    lines = header_yaml(name, description, extra, header)
+    lines += signals_yaml(OUTPUTS)
+    lines += parameters_yaml()
+    lines += matrices_yaml(OUTPUTS)
     return "\n".join(lines) + "\n"
 
 
 def structure_yaml(name, description, extra, header, pairs=PAIRS, held=()):
     outputs = OUTPUTS + [("u", "ft/s", "forward body velocity"), ("v", "ft/s", "lateral body velocity (right)")]
-    a, b, c, d = build_matrices(outputs)
-    state_names = [x[0] for x in STATES]
-    input_names = [x[0] for x in INPUTS]
-    output_names = [x[0] for x in outputs]
     lines = header_yaml(name, description, extra, header)
-    lines.append("sample_time: 0  # continuous")
-    lines += channels_yaml("states", STATES)
-    lines += channels_yaml("inputs", INPUTS)
-    lines += channels_yaml("outputs", outputs)
+    lines += signals_yaml(outputs)
     lines.append("parameters:  # start values; published values in r50-hover.yaml")
     i = 0
     for pname, value in NOMINAL.items():
@@ -342,20 +353,12 @@ def structure_yaml(name, description, extra, header, pairs=PAIRS, held=()):
             if pname in held:
                 fields.append("free: false")
             i += 1
-        if pname in PARAMETER_UNITS:
-            fields.append("unit: %s" % quote(PARAMETER_UNITS[pname]))
-        if pname in PARAMETER_DESCRIPTIONS:
-            fields.append("description: %s" % quote(PARAMETER_DESCRIPTIONS[pname]))
-        if pname.startswith("tau"):
-            fields.append("lower: 0.001")
+        fields += described_fields(pname)
         lines.append("  %s: {%s}" % (pname, ", ".join(fields)))
     for input_name, pname in DELAYS:
         lines.append("  %s: {value: %s, unit: \"s\", description: %s, lower: 0.0, upper: %s}"
                      % (pname, number(DELAY_START), quote("pure delay of " + input_name), number(DELAY_UPPER)))
-    lines += matrix_yaml("A", a, [x + "'" for x in state_names], state_names, "rows: x'")
-    lines += matrix_yaml("B", b, [x + "'" for x in state_names], input_names, "rows: x'")
-    lines += matrix_yaml("C", c, output_names, state_names, "rows: outputs")
-    lines += matrix_yaml("D", d, output_names, input_names, "rows: outputs")
+    lines += matrices_yaml(outputs)
     lines.append("delays:  # e^{-s tau} in the fit; a Pade approximant in the fitted model file")
     for input_name, pname in DELAYS:
         lines.append("  %s: {parameter: %s, pade_order: %d}" % (input_name, pname, PADE_ORDER))
